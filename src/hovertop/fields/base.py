@@ -1,0 +1,198 @@
+"""The field-source protocol and the geometry shared by axisymmetric sources.
+
+Units: positions in units of R (the base radius), fields in units of H0 (so that the paper's
+loop has H(0) = -H0 at its centre), gradients in H0/R. Arrays of points have shape ``(n, 3)``;
+fields come back as ``(n, 3)`` and gradients as ``(n, 3, 3)`` with ``G[k, i, j] = dH_i/dx_j``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from hovertop._validation import FloatArray, require_real
+
+__all__ = [
+    "AxialField",
+    "AxisymmetricSource",
+    "CylindricalField",
+    "FieldSource",
+    "cartesian_field",
+    "cartesian_gradient",
+    "near_axis_field",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class AxialField:
+    """On-axis field H and its first two axial derivatives at one point (the paper's Eq. 2).
+
+    Attributes
+    ----------
+    H : float
+        Vertical field at the hover point, units of H0 (negative in the paper's convention, where
+        the field points down and the top's moment up).
+    dH : float
+        dH/dz, units of H0/R (positive for an upward magnetic force on the top).
+    d2H : float
+        d^2H/dz^2, units of H0/R^2 (negative for vertical stability, Eq. 11).
+    """
+
+    H: float
+    dH: float
+    d2H: float
+
+    def __post_init__(self) -> None:
+        for name in ("H", "dH", "d2H"):
+            object.__setattr__(self, name, require_real(name, getattr(self, name)))
+
+    @property
+    def is_homogeneous(self) -> bool:
+        """True when H' = H'' = 0 (the paper's homogeneous-field comparison)."""
+        return self.dH == 0.0 and self.d2H == 0.0
+
+
+@runtime_checkable
+class FieldSource(Protocol):
+    """Anything that gives the magnetic field and its gradient at points (units of H0, R)."""
+
+    def field(self, points: ArrayLike) -> FloatArray:
+        """Field H at ``points`` (shape (n, 3)), units of H0; returns shape (n, 3)."""
+        ...
+
+    def gradient(self, points: ArrayLike) -> FloatArray:
+        """Gradient ``dH_i/dx_j`` at ``points`` (shape (n, 3)), units of H0/R; shape (n, 3, 3)."""
+        ...
+
+
+@runtime_checkable
+class AxisymmetricSource(FieldSource, Protocol):
+    """A field source symmetric about the z axis, which gives its on-axis derivatives."""
+
+    def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
+        """``d^k H_z/dz^k`` on the axis for ``k = 0..order``; shape (order + 1, n)."""
+        ...
+
+    def axial_field(self, height: float) -> AxialField:
+        """H, H', H'' at one height on the axis."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class CylindricalField:
+    """Field and first derivatives of an axisymmetric source in cylindrical components.
+
+    ``H_rho_over_rho`` is H_rho/rho, kept separately so that the axis (rho = 0) is regular.
+    """
+
+    H_rho: FloatArray
+    H_z: FloatArray
+    dH_rho_drho: FloatArray
+    dH_rho_dz: FloatArray
+    dH_z_drho: FloatArray
+    dH_z_dz: FloatArray
+    H_rho_over_rho: FloatArray
+
+
+def near_axis_field(rho: FloatArray, derivatives: FloatArray) -> CylindricalField:
+    """Field near the axis from the on-axis derivatives (series generalising Eq. 2).
+
+    Parameters
+    ----------
+    rho : ndarray, shape (n,)
+        Distance from the axis, units of R.
+    derivatives : ndarray, shape (K, n)
+        ``d^k H/dz^k`` on the axis at the points' heights, ``k = 0..K-1``, units of H0/R^k.
+
+    Returns
+    -------
+    CylindricalField
+
+    Notes
+    -----
+    Because the Cartesian components of a source-free field are harmonic, the field of an
+    axisymmetric source follows from its on-axis profile H(z):
+
+    .. math::
+        H_z = \\sum_k \\frac{(-1)^k}{(k!)^2} \\left(\\frac{\\rho}{2}\\right)^{2k} H^{(2k)}, \\qquad
+        H_\\rho = \\sum_k \\frac{(-1)^{k+1}}{k!(k+1)!} \\left(\\frac{\\rho}{2}\\right)^{2k+1}
+        H^{(2k+1)}.
+
+    Keeping the terms through second order in rho and z gives the paper's Eq. (2). The series
+    converges for rho below the distance to the nearest source singularity; the truncation error
+    is of the order of the first omitted term.
+    """
+    n_terms = derivatives.shape[0]
+    half = rho / 2.0
+    zeros = np.zeros_like(rho)
+    H_z, dHz_dz, dHz_drho = zeros.copy(), zeros.copy(), zeros.copy()
+    H_rho_over_rho, dHrho_drho, dHrho_dz = zeros.copy(), zeros.copy(), zeros.copy()
+    k = 0
+    while 2 * k + 1 < n_terms:
+        fact_k = _factorial(k)
+        c_even = (-1.0) ** k / fact_k**2
+        c_odd = (-1.0) ** (k + 1) / (fact_k * _factorial(k + 1))
+        p2k = half ** (2 * k)
+        H_z += c_even * p2k * derivatives[2 * k]
+        dHz_dz += c_even * p2k * derivatives[2 * k + 1]
+        if k >= 1:
+            dHz_drho += c_even * k * half ** (2 * k - 1) * derivatives[2 * k]
+        H_rho_over_rho += 0.5 * c_odd * p2k * derivatives[2 * k + 1]
+        dHrho_drho += 0.5 * c_odd * (2 * k + 1) * p2k * derivatives[2 * k + 1]
+        if 2 * k + 2 < n_terms:
+            dHrho_dz += c_odd * half ** (2 * k + 1) * derivatives[2 * k + 2]
+        k += 1
+    return CylindricalField(
+        H_rho=H_rho_over_rho * rho,
+        H_z=H_z,
+        dH_rho_drho=dHrho_drho,
+        dH_rho_dz=dHrho_dz,
+        dH_z_drho=dHz_drho,
+        dH_z_dz=dHz_dz,
+        H_rho_over_rho=H_rho_over_rho,
+    )
+
+
+def _factorial(k: int) -> float:
+    result = 1.0
+    for i in range(2, k + 1):
+        result *= i
+    return result
+
+
+def _azimuth(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """rho, cos(phi), sin(phi) of Cartesian points; on the axis phi = 0 by convention."""
+    x, y = points[:, 0], points[:, 1]
+    rho = np.hypot(x, y)
+    on_axis = rho == 0.0
+    safe = np.where(on_axis, 1.0, rho)
+    cos_phi = np.where(on_axis, 1.0, x / safe)
+    sin_phi = np.where(on_axis, 0.0, y / safe)
+    return rho, cos_phi, sin_phi
+
+
+def cartesian_field(points: FloatArray, cyl: CylindricalField) -> FloatArray:
+    """Cartesian field (n, 3) from cylindrical components at ``points``."""
+    _, c, s = _azimuth(points)
+    return np.stack([cyl.H_rho * c, cyl.H_rho * s, cyl.H_z], axis=-1)
+
+
+def cartesian_gradient(points: FloatArray, cyl: CylindricalField) -> FloatArray:
+    """Cartesian gradient ``G[k, i, j] = dH_i/dx_j`` (n, 3, 3) from cylindrical derivatives."""
+    _, c, s = _azimuth(points)
+    a = cyl.dH_rho_drho
+    b = cyl.H_rho_over_rho
+    grad = np.empty((points.shape[0], 3, 3))
+    grad[:, 0, 0] = a * c * c + b * s * s
+    grad[:, 0, 1] = (a - b) * c * s
+    grad[:, 1, 0] = grad[:, 0, 1]
+    grad[:, 1, 1] = a * s * s + b * c * c
+    grad[:, 0, 2] = cyl.dH_rho_dz * c
+    grad[:, 1, 2] = cyl.dH_rho_dz * s
+    grad[:, 2, 0] = cyl.dH_z_drho * c
+    grad[:, 2, 1] = cyl.dH_z_drho * s
+    grad[:, 2, 2] = cyl.dH_z_dz
+    return grad
