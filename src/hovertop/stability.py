@@ -29,6 +29,7 @@ import numpy.typing as npt
 from numpy.typing import ArrayLike
 
 from hovertop._validation import FloatArray, require_real
+from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
 from hovertop.top import Top
 
@@ -92,7 +93,15 @@ class SecularCoefficients:
     B1: FloatArray
 
     def polynomial(self, spin: float) -> FloatArray:
-        """Coefficients of the polynomial in omega at ``spin``, highest power first."""
+        """Coefficients of the polynomial in omega at ``spin``, highest power first.
+
+        Needs scalar coefficients (one hover point); the cubic when A4 = 0 (I1 = 0).
+        """
+        if np.ndim(self.A4) != 0:
+            raise InvalidParameterError(
+                "SecularCoefficients.polynomial needs scalar coefficients (one hover point); "
+                f"got arrays of shape {np.shape(self.A4)}."
+            )
         coeffs = np.array(
             [self.A4, self.B3 * spin, self.A2, self.B1 * spin, self.A0], dtype=np.float64
         )

@@ -1,0 +1,408 @@
+"""Benchmark: exact spin windows for many hover heights, against a spin scan with numpy.roots.
+
+The vectorised path computes, for ``--n-heights`` heights above the paper's current loop (Sec. 3),
+the on-axis field H, H', H'' (Eq. 18), the equilibrium mass m = mu H' (Eq. 8), the disk top's
+moments of inertia (a = 0.25 R: I3 = m a^2/2, I1 = m a^2/4), the coefficients of the secular
+quartic (Eq. 16) and the exact spin windows (:func:`hovertop.stability.spin_window_kernel`), all
+as whole-array operations. The whole pipeline is timed, best of ``--repeats``.
+
+The baseline is the obvious approach: for a few heights, step the spin from ``--scan-step`` to
+``--scan-max-spin`` and call ``numpy.roots`` on the quartic at every spin; a spin is stable when
+all roots are real (|Im| <= 1e-9 max|root|) and H'' < 0. The window edges are the midpoints of
+the stable/unstable transitions, so the scan is accurate to ``step/2``. The exact windows at the
+same heights must agree with it to that accuracy (``accuracy_ok``).
+
+Units: g = R = 1, mu = 1; heights in R, spins in sqrt(g/R).
+
+One core: the BLAS/OpenMP thread counts are set to 1 below, *before* numpy is imported (so this
+only takes effect when the script is run, or imported, before anything else imports numpy), and
+``main`` also restricts the process to one CPU with ``os.sched_setaffinity`` where the platform
+has it (restored on return).
+
+Run ``python benchmarks/bench_windows.py`` (text) or ``--json`` (one JSON object); ``--quick``
+is a smoke run of a second or two.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"  # one core: set before numpy (and its BLAS) is first imported
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+from typing import Any  # noqa: E402
+
+import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+import scipy  # noqa: E402
+
+import hovertop  # noqa: E402
+from hovertop.fields.loop import CurrentLoop  # noqa: E402
+from hovertop.stability import (  # noqa: E402
+    SecularCoefficients,
+    coefficients_from_arrays,
+    spin_window_kernel,
+)
+
+FloatArray = npt.NDArray[np.float64]
+
+#: The paper's disk top (Sec. 3): radius a = 0.25 R, moment mu = 1.
+DISK_RADIUS = 0.25
+MOMENT = 1.0
+#: Heights of the vectorised sweep, units of R: just above h_min = R/2 (vertical stability)
+#: to beyond the top of the stable range (no window there).
+HEIGHT_RANGE = (0.5001, 0.66)
+#: Scan heights, in order of preference: the paper's h = 0.55 (window (7.0853, 19.3162)), one
+#: above h_c1 = 0.6325 (lower edge from the second minimum), then more spread over the range.
+SCAN_HEIGHTS = (0.55, 0.64, 0.52, 0.60, 0.58, 0.62, 0.505, 0.65)
+#: Relative size of an imaginary part that still counts as a real root in the scan.
+IMAG_TOL = 1e-9
+
+DEFAULTS = {"n_heights": 100_000, "n_scan": 4, "scan_step": 1e-3}
+QUICK = {"n_heights": 10_000, "n_scan": 2, "scan_step": 1e-2}
+
+TARGET_HEIGHTS_PER_S = 1e5
+TARGET_SPEEDUP = 1e3
+
+
+# --------------------------------------------------------------------------------------------
+# The two methods
+# --------------------------------------------------------------------------------------------
+
+
+def disk_coefficients(heights: FloatArray) -> tuple[SecularCoefficients, dict[str, float]]:
+    """Eq. (16) coefficients of the paper's disk hovering at ``heights``; with stage timings."""
+    t0 = time.perf_counter()
+    H, dH, d2H = CurrentLoop().axial_derivatives(heights, 2)
+    t1 = time.perf_counter()
+    sign = np.where(H > 0.0, -1.0, 1.0)  # paper convention H < 0 (the loop already has it)
+    H, dH, d2H = sign * H, sign * dH, sign * d2H
+    mass = MOMENT * dH  # Eq. (8) with g = 1: m g = mu H'
+    a2 = DISK_RADIUS * DISK_RADIUS
+    coeffs = coefficients_from_arrays(mass, MOMENT, mass * a2 / 4.0, mass * a2 / 2.0, H, dH, d2H)
+    t2 = time.perf_counter()
+    return coeffs, {"field_s": t1 - t0, "coefficients_s": t2 - t1}
+
+
+def exact_windows(heights: FloatArray) -> tuple[FloatArray, dict[str, float]]:
+    """Vectorised pipeline: windows, shape (n, 2, 2) NaN-padded, and stage timings (s)."""
+    coeffs, stages = disk_coefficients(heights)
+    t0 = time.perf_counter()
+    windows = spin_window_kernel(coeffs).windows
+    stages["kernel_s"] = time.perf_counter() - t0
+    return windows, stages
+
+
+def scan_windows(height: float, step: float, max_spin: float) -> list[tuple[float, float]]:
+    """Baseline: windows at one height from a spin scan with ``numpy.roots`` at every spin.
+
+    Edges are midpoints of stable/unstable transitions (error <= step/2). A window still open
+    at the last spin gets ``upper = inf``; one already open at the first spin gets ``step/2``.
+    """
+    coeffs, _ = disk_coefficients(np.array([height]))
+    # Python floats (not 0-d arrays): SecularCoefficients.polynomial is cheapest with them
+    values: list[Any] = [float(np.asarray(v).ravel()[0]) for v in _fields(coeffs)]
+    scalar = SecularCoefficients(*values)
+    vertical = scalar.B1 < 0.0  # H'' < 0 (Eq. 11)
+    spins = step * np.arange(1, int(np.floor(max_spin / step + 1e-9)) + 1)
+    stable = np.zeros(spins.size, dtype=bool)
+    if vertical:
+        for i, spin in enumerate(spins.tolist()):
+            roots = np.roots(scalar.polynomial(spin))
+            scale = float(np.max(np.abs(roots)))
+            stable[i] = bool(np.all(np.abs(roots.imag) <= IMAG_TOL * scale))
+    windows: list[tuple[float, float]] = []
+    lower: float | None = 0.5 * step if stable[0] else None
+    for i in np.nonzero(stable[1:] != stable[:-1])[0].tolist():
+        edge = 0.5 * float(spins[i] + spins[i + 1])
+        if stable[i + 1]:
+            lower = edge
+        else:
+            assert lower is not None
+            windows.append((lower, edge))
+            lower = None
+    if lower is not None:
+        windows.append((lower, float("inf")))
+    return windows
+
+
+def _fields(c: SecularCoefficients) -> tuple[Any, ...]:
+    return (c.A4, c.A2, c.A0, c.B3, c.B1)
+
+
+def scan_heights(n: int) -> FloatArray:
+    """``n`` scan heights: the preferred ones first, then evenly spread over the range."""
+    base = list(SCAN_HEIGHTS[:n])
+    if n > len(SCAN_HEIGHTS):
+        base += np.linspace(0.51, 0.655, n - len(SCAN_HEIGHTS)).tolist()
+    return np.array(sorted(base))
+
+
+# --------------------------------------------------------------------------------------------
+# Comparison and reporting
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Comparison:
+    """Exact windows against scanned ones at the scan heights."""
+
+    max_abs_diff: float
+    max_rel_diff: float
+    counts_match: bool
+    accuracy_ok: bool
+    rows: list[dict[str, Any]]
+
+
+def compare(
+    heights: FloatArray,
+    exact: FloatArray,
+    scanned: list[list[tuple[float, float]]],
+    step: float,
+    max_spin: float,
+) -> Comparison:
+    """Edge-by-edge differences; ok when the window counts match and |diff| <= step/2."""
+    max_abs = 0.0
+    max_rel = 0.0
+    counts_match = True
+    rows = []
+    for h, ex, sc in zip(heights.tolist(), exact, scanned, strict=True):
+        ex_list = [(float(lo), float(hi)) for lo, hi in ex if not np.isnan(lo)]
+        rows.append({"height": h, "exact": ex_list, "scan": sc})
+        if len(ex_list) != len(sc):
+            counts_match = False
+            continue
+        for (elo, ehi), (slo, shi) in zip(ex_list, sc, strict=True):
+            for e, s in ((elo, slo), (ehi, shi)):
+                if np.isinf(s):  # scan ran out of spins: the exact edge must lie beyond them
+                    d = 0.0 if e > max_spin - step else float("inf")
+                elif np.isinf(e):
+                    d = float("inf")
+                else:
+                    d = abs(e - s)
+                max_abs = max(max_abs, d)
+                if d > 0.0:
+                    max_rel = max(max_rel, d / abs(e) if e != 0.0 else float("inf"))
+    tolerance = 0.5 * step * (1.0 + 1e-6) + 1e-12
+    ok = counts_match and max_abs <= tolerance
+    return Comparison(max_abs, max_rel, counts_match, ok, rows)
+
+
+def _pin_one_cpu() -> set[int] | None:
+    """Restrict this process to one CPU; return the previous affinity (None if unsupported)."""
+    if not hasattr(os, "sched_getaffinity"):
+        return None
+    try:
+        previous = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(previous)})
+    except OSError:
+        return None
+    return previous
+
+
+def machine_info() -> dict[str, Any]:
+    """Platform and library versions for the record."""
+    return {
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "hovertop": hovertop.__version__,
+    }
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not np.isfinite(value) or value <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0; got {text}")
+    return value
+
+
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    """Command line; ``--quick`` changes the defaults, explicit options still win."""
+    parser = argparse.ArgumentParser(
+        description="Exact vectorised spin windows vs a numpy.roots spin scan (hovertop)."
+    )
+    parser.add_argument(
+        "--n-heights",
+        type=_positive_int,
+        default=None,
+        help=f"heights in the vectorised sweep (default {DEFAULTS['n_heights']})",
+    )
+    parser.add_argument(
+        "--n-scan",
+        type=_positive_int,
+        default=None,
+        help=f"heights scanned by the baseline (default {DEFAULTS['n_scan']})",
+    )
+    parser.add_argument(
+        "--scan-step",
+        type=_positive_float,
+        default=None,
+        help=f"spin step of the scan, sqrt(g/R) (default {DEFAULTS['scan_step']:g})",
+    )
+    parser.add_argument(
+        "--scan-max-spin",
+        type=_positive_float,
+        default=30.0,
+        help="largest spin scanned, sqrt(g/R) (default 30)",
+    )
+    parser.add_argument(
+        "--repeats", type=_positive_int, default=3, help="timed runs of the vectorised path"
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke run: n-heights 1e4, n-scan 2, scan-step 1e-2",
+    )
+    parser.add_argument("--json", action="store_true", help="print only a JSON object")
+    args = parser.parse_args(argv)
+    preset = QUICK if args.quick else DEFAULTS
+    for key, value in preset.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    if args.scan_step >= args.scan_max_spin:
+        parser.error("--scan-step must be smaller than --scan-max-spin")
+    return args
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Run both methods and return the result record."""
+    heights = np.linspace(*HEIGHT_RANGE, args.n_heights)
+    best = float("inf")
+    best_stages: dict[str, float] = {}
+    windows = np.empty((0, 2, 2))
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        windows, stages = exact_windows(heights)
+        elapsed = time.perf_counter() - t0
+        if elapsed < best:
+            best, best_stages = elapsed, stages
+    heights_per_s = args.n_heights / best
+
+    subset = scan_heights(args.n_scan)
+    t0 = time.perf_counter()
+    scanned = [scan_windows(h, args.scan_step, args.scan_max_spin) for h in subset.tolist()]
+    scan_time = time.perf_counter() - t0
+    scan_rate = args.n_scan / scan_time
+
+    exact_subset, _ = exact_windows(subset)
+    cmp = compare(subset, exact_subset, scanned, args.scan_step, args.scan_max_spin)
+    speedup = heights_per_s / scan_rate
+    return {
+        "heights_per_s": heights_per_s,
+        "speedup_vs_scan": speedup,
+        "max_rel_diff": cmp.max_rel_diff,
+        "max_abs_diff": cmp.max_abs_diff,
+        "accuracy_ok": cmp.accuracy_ok,
+        "window_counts_match": cmp.counts_match,
+        "n_heights": args.n_heights,
+        "height_range": list(HEIGHT_RANGE),
+        "heights_with_window": int(np.sum(~np.isnan(windows[:, 0, 0]))),
+        "repeats": args.repeats,
+        "best_time_s": best,
+        "stage_times_s": best_stages,
+        "n_scan": args.n_scan,
+        "scan_step": args.scan_step,
+        "scan_max_spin": args.scan_max_spin,
+        "scan_roots_calls": int(args.n_scan * np.floor(args.scan_max_spin / args.scan_step)),
+        "scan_time_s": scan_time,
+        "scan_heights_per_s": scan_rate,
+        "scan_windows": cmp.rows,
+        "meets_target_heights_per_s": heights_per_s >= TARGET_HEIGHTS_PER_S,
+        "meets_target_speedup": speedup >= TARGET_SPEEDUP,
+        "threads": {v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")},
+        "versions": machine_info(),
+    }
+
+
+def _fmt_windows(windows: list[tuple[float, float]]) -> str:
+    return ", ".join(f"({lo:.6f}, {hi:.6f})" for lo, hi in windows) or "none"
+
+
+def report(r: dict[str, Any]) -> str:
+    """Human-readable summary of a result record."""
+    v = r["versions"]
+    st = r["stage_times_s"]
+    lines = [
+        "hovertop spin-window benchmark (paper's disk a = 0.25 R over the current loop)",
+        f"  platform  {v['platform']} ({v['processor']}, {v['cpu_count']} CPUs; run on 1)",
+        f"  versions  python {v['python']}, numpy {v['numpy']}, scipy {v['scipy']}, "
+        f"hovertop {v['hovertop']}",
+        "",
+        f"vectorised exact windows: {r['n_heights']} heights in "
+        f"[{r['height_range'][0]}, {r['height_range'][1]}] R, best of {r['repeats']}",
+        f"  time      {r['best_time_s'] * 1e3:.2f} ms  (field {st['field_s'] * 1e3:.2f}, "
+        f"coefficients {st['coefficients_s'] * 1e3:.2f}, kernel {st['kernel_s'] * 1e3:.2f})",
+        f"  rate      {r['heights_per_s']:.4g} heights/s  (target >= {TARGET_HEIGHTS_PER_S:.0e}: "
+        f"{'met' if r['meets_target_heights_per_s'] else 'MISSED'})",
+        f"  windows   {r['heights_with_window']} heights have a stable spin window",
+        "",
+        f"baseline scan: {r['n_scan']} heights, spin {r['scan_step']:g}..{r['scan_max_spin']:g} "
+        f"step {r['scan_step']:g}, numpy.roots per spin ({r['scan_roots_calls']} calls)",
+        f"  time      {r['scan_time_s']:.3f} s  ({r['scan_heights_per_s']:.4g} heights/s)",
+        f"  speedup   {r['speedup_vs_scan']:.4g}x  (target >= {TARGET_SPEEDUP:.0f}x: "
+        f"{'met' if r['meets_target_speedup'] else 'MISSED'})",
+        "",
+        "accuracy (exact vs scan, allowed |diff| <= step/2):",
+    ]
+    for row in r["scan_windows"]:
+        lines.append(
+            f"  h = {row['height']:.4f}  exact {_fmt_windows(row['exact'])}"
+            f"  scan {_fmt_windows(row['scan'])}"
+        )
+    lines.append(
+        f"  max |diff| {r['max_abs_diff']:.3g}, max rel diff {r['max_rel_diff']:.3g}, "
+        f"window counts {'match' if r['window_counts_match'] else 'DIFFER'}: "
+        f"{'OK' if r['accuracy_ok'] else 'FAILED'}"
+    )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns 0 when the exact and scanned windows agree, 1 otherwise."""
+    args = parse_args(argv)
+    previous = _pin_one_cpu()
+    try:
+        result = run(args)
+    finally:
+        if previous is not None:
+            os.sched_setaffinity(0, previous)
+    if args.json:
+        print(json.dumps(_finite(result), allow_nan=False))
+    else:
+        print(report(result))
+    return 0 if result["accuracy_ok"] else 1
+
+
+def _finite(value: Any) -> Any:
+    """Strict JSON: numpy scalars to Python, tuples to lists, inf/NaN to null."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,316 @@
+"""Reproduce every number and figure of Gov, Shtrikman & Thomas (the `hovertop paper` job).
+
+The worked example of the paper's Sec. 3: a thin disk top of radius a = 0.25 R above a current
+loop of radius R, at h = 0.55 R for Fig. 2. Units: g = R = 1, spins in sqrt(g/R), heights in
+R, masses in m0 = mu H0/(g R). Each quoted number becomes a :class:`PaperRow`; the figures'
+data are computed here and drawn by :mod:`hovertop.plots`.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hovertop._validation import FloatArray
+from hovertop.adiabatic import lateral_stability_limit
+from hovertop.equilibrium import equilibrium_mass
+from hovertop.fields.base import AxialField
+from hovertop.fields.loop import CurrentLoop
+from hovertop.region import (
+    CriticalHeights,
+    StabilityRegion,
+    critical_heights,
+    mass_at_height,
+    mass_window,
+    stability_region,
+)
+from hovertop.stability import (
+    homogeneous_minimum_spin,
+    mode_frequencies,
+    secular_coefficients,
+    spin_of_frequency,
+    spin_windows,
+)
+from hovertop.top import Top
+from hovertop.units import STANDARD_GRAVITY
+
+__all__ = [
+    "FIG2_HEIGHT",
+    "FIG3_HEIGHTS",
+    "PAPER_TOP_RADIUS",
+    "PaperRow",
+    "mode_curves",
+    "paper_rows",
+    "reproduce",
+]
+
+PAPER_TOP_RADIUS = 0.25  # a, units of R (Sec. 3: "approximately the parameters for the Levitron")
+FIG2_HEIGHT = 0.55  # h, units of R
+FIG3_HEIGHTS = (0.55, 0.6, 0.6325, 0.64, 0.65)
+#: Radii over which the paper's Omega_max/Omega_min ~ 0.66 R/a is checked (Sec. 4), units of R.
+RATIO_RADII = (0.1, 0.15, 0.2, 0.25, 0.3)
+#: The introduction's Levitron: hover height ~3 cm, spin ~25 Hz (Sec. 1.2). With h = 0.55 R this
+#: fixes R = 3 cm / 0.55 for the frequency estimates.
+LEVITRON_HEIGHT_M = 0.03
+LEVITRON_SPIN_HZ = 25.0
+
+
+@dataclass(frozen=True, slots=True)
+class PaperRow:
+    """One quoted number: the paper's value next to hovertop's (``None`` where absent)."""
+
+    quantity: str
+    paper: float | None
+    hovertop: float | None
+    unit: str
+    description: str
+    note: str = ""
+
+    @property
+    def rel_diff(self) -> float | None:
+        """(hovertop - paper) / paper, or None."""
+        if self.paper is None or self.hovertop is None or self.paper == 0:
+            return None
+        return (self.hovertop - self.paper) / self.paper
+
+
+def paper_top(height: float, loop: CurrentLoop | None = None) -> Top:
+    """The paper's disk top (a = 0.25 R) with the mass that hovers at ``height`` (Eq. 8)."""
+    loop = loop or CurrentLoop()
+    return Top.disk(mass=equilibrium_mass(loop, height), radius=PAPER_TOP_RADIUS)
+
+
+def _spin_ratio_coefficient(loop: CurrentLoop, height: float) -> tuple[float, list[float]]:
+    """Least-squares c in Omega_max/Omega_min = c R/a over RATIO_RADII at ``height``."""
+    values = []
+    for a in RATIO_RADII:
+        top = Top.disk(mass=equilibrium_mass(loop, height), radius=a)
+        (w,) = spin_windows(top, loop.axial_field(height))
+        values.append(w.upper / w.lower)
+    inv_a = 1.0 / np.asarray(RATIO_RADII)
+    c = float(np.dot(values, inv_a) / np.dot(inv_a, inv_a))
+    return c, values
+
+
+def _levitron_estimates(loop: CurrentLoop) -> dict[str, float]:
+    """Lateral and precession frequencies (Hz) of the paper's model scaled to the Levitron."""
+    R = LEVITRON_HEIGHT_M / FIG2_HEIGHT
+    omega0 = math.sqrt(STANDARD_GRAVITY / R)
+    spin = 2 * math.pi * LEVITRON_SPIN_HZ / omega0
+    modes = mode_frequencies(paper_top(FIG2_HEIGHT, loop), loop.axial_field(FIG2_HEIGHT), spin)
+    to_hz = omega0 / (2 * math.pi)
+    freq = {label: [] for label in set(modes.labels)}  # type: dict[str, list[float]]
+    for f, label in zip(modes.frequencies, modes.labels, strict=True):
+        freq[label].append(abs(float(f.real)) * to_hz)
+    return {
+        "lateral": float(np.mean(freq.get("vibrational", [math.nan]))),
+        "precession": float(np.mean(freq.get("slow precession", [math.nan]))),
+        "spin_in_window": float(modes.stable),
+    }
+
+
+def paper_rows(loop: CurrentLoop | None = None) -> list[PaperRow]:
+    """Every number the paper quotes, computed by hovertop, as rows of a table."""
+    loop = loop or CurrentLoop()
+    h = FIG2_HEIGHT
+    top = paper_top(h, loop)
+    field = loop.axial_field(h)
+    (window,) = spin_windows(top, field)
+    shape = Top.disk(mass=1.0, radius=PAPER_TOP_RADIUS)
+    crit = critical_heights(loop, shape)
+    masses = mass_window(loop, shape)
+    ratio_c, _ = _spin_ratio_coefficient(loop, h)
+    lev = _levitron_estimates(loop)
+    a_txt = f"a = {PAPER_TOP_RADIUS:g} R"
+    rows = [
+        PaperRow("spin_min", 7.1, window.lower, "sqrt(g/R)",
+                 f"minimum spin at h = {h:g} R, {a_txt} (Fig. 2)"),
+        PaperRow("spin_max", 19.3, window.upper, "sqrt(g/R)",
+                 f"maximum spin at h = {h:g} R, {a_txt} (Fig. 2)"),
+        PaperRow("homogeneous_spin_min", None, homogeneous_minimum_spin(top, field),
+                 "sqrt(g/R)", "minimum spin in a homogeneous field, sqrt(4 mu |H| I1)/I3",
+                 "paper: 'almost the same' as spin_min"),
+        PaperRow("h_min", 0.5, crit.h_min, "R", "lowest stable height, H'' = 0 (Eq. 18)"),
+        PaperRow("h_c1", math.sqrt(2 / 5), crit.h_c1, "R",
+                 "new minimum Omega_min2 appears (paper: sqrt(2/5) R)"),
+        PaperRow("adiabatic_lateral_limit", math.sqrt(2 / 5), lateral_stability_limit(loop), "R",
+                 "adiabatic E_eff loses lateral curvature (Eq. 1; paper: sqrt(2/5) R)"),
+        PaperRow("h_c2", 0.634, crit.h_c2, "R", "Omega_min2 overtakes Omega_min1 (Fig. 4)"),
+        PaperRow("h_c3", 0.658, crit.h_c3, "R", "top of the stability region (Fig. 4)"),
+        PaperRow("mass_min", 0.803, masses.lower, "m0", f"lightest stable mass, {a_txt} (Fig. 5)"),
+        PaperRow("mass_max", 0.859, masses.upper, "m0", f"heaviest stable mass, {a_txt} (Fig. 5)"),
+        PaperRow("mass_tolerance_percent", 7.0, masses.tolerance_percent, "%",
+                 "100 (m_max - m_min)/m_max (Eq. 19)",
+                 "paper: '≃ 7 %', from its rounded masses (0.859 - 0.803)/0.859 = 6.52 %"),
+        PaperRow("mass_at_h_c1", 0.818, mass_at_height(loop, crit.h_c1 or math.nan), "m0",
+                 "mass hovering at h_c1: below it 'difficult to access' (Sec. 3)"),
+        PaperRow("spin_ratio_coefficient", 0.66, ratio_c, "1",
+                 f"c in Omega_max/Omega_min = c R/a, least squares over a = "
+                 f"{RATIO_RADII[0]:g}..{RATIO_RADII[-1]:g} R at h = {h:g} R (Sec. 4)"),
+        PaperRow("levitron_lateral_Hz", 1.0, lev["lateral"], "Hz",
+                 f"mean |vibrational mode| at spin {LEVITRON_SPIN_HZ:g} Hz, R = 3 cm/0.55",
+                 "paper (Sec. 1.2): 'Omega_lateral ≃ 1 Hz'; order of magnitude"),
+        PaperRow("levitron_precession_Hz", 5.0, lev["precession"], "Hz",
+                 f"slow precession at spin {LEVITRON_SPIN_HZ:g} Hz, R = 3 cm/0.55",
+                 "paper (Sec. 1.2): 'Omega_precession ~ 5 Hz'; order of magnitude"),
+        PaperRow("tilt_closing_deg", 0.45, None, "deg",
+                 "base tilt at which the mass tolerance closes (Sec. 3)",
+                 "needs the full 6-DOF linearisation (not in this release)"),
+    ]
+    return rows
+
+
+# --------------------------------------------------------------------------------------------
+# Figure data
+# --------------------------------------------------------------------------------------------
+
+
+def mode_curves(height: float, loop: CurrentLoop | None = None, n: int = 4001):
+    """Data of Fig. 2 (one panel of Fig. 3) at ``height``: see :class:`plots.ModeCurves`."""
+    from hovertop.plots import ModeCurves  # plots is above paper's data in the layering
+
+    loop = loop or CurrentLoop()
+    top = paper_top(height, loop)
+    field = loop.axial_field(height)
+    c = secular_coefficients(top, field)
+    omega = np.concatenate([-np.geomspace(3.0, 1e-3, n // 4), np.geomspace(1e-3, 80.0, n)])
+    spin = spin_of_frequency(c, omega)
+    hom = secular_coefficients(top, AxialField(H=field.H, dH=0.0, d2H=0.0))
+    omega_h = np.geomspace(1e-2, 80.0, n)
+    slow_spin = np.linspace(0.5, 40.0, 400)
+    return ModeCurves(
+        height=height,
+        inhomogeneous=(spin, omega),
+        homogeneous=(spin_of_frequency(hom, omega_h), omega_h),
+        fast=(top.I1 / top.I3 * omega_h, omega_h),
+        slow=(slow_spin, top.moment * abs(field.H) / (top.I3 * slow_spin)),
+        windows=tuple((w.lower, w.upper) for w in spin_windows(top, field)),
+    )
+
+
+def region_data(loop: CurrentLoop | None = None, n: int = 1201) -> tuple[StabilityRegion,
+                                                                         CriticalHeights]:
+    """Data of Figs. 4 and 5: the region over heights h_min..0.68 R and the critical heights."""
+    loop = loop or CurrentLoop()
+    shape = Top.disk(mass=1.0, radius=PAPER_TOP_RADIUS)
+    crit = critical_heights(loop, shape)
+    heights = np.linspace(crit.h_min + 1e-6, 0.68, n)
+    extra = [x for x in (crit.h_c1, crit.h_c2, crit.h_c3) if x is not None]
+    heights = np.unique(np.concatenate([heights, extra, np.nextafter(extra, 0)]))
+    return stability_region(loop, shape, heights), crit
+
+
+def _write_csv(path: Path, header: list[str], columns: list[FloatArray]) -> None:
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        for row in zip(*columns, strict=True):
+            writer.writerow([f"{v:.10g}" for v in row])
+
+
+@dataclass(frozen=True, slots=True)
+class PaperReport:
+    """What :func:`reproduce` computed and wrote."""
+
+    rows: list[PaperRow]
+    files: list[Path]
+
+
+def reproduce(
+    out_dir: str | Path | None = None, progress: Callable[[str], None] | None = None
+) -> PaperReport:
+    """Compute the paper's table and, if ``out_dir`` is given, write Figs. 2-5 (PNG + CSV).
+
+    Parameters
+    ----------
+    out_dir : path, optional
+        Folder for fig2.png ... fig5.png and their data as CSV (created if missing).
+    progress : callable, optional
+        Called with a short message before each step.
+    """
+    say = progress or (lambda _msg: None)
+    loop = CurrentLoop()
+    say("computing the paper's numbers")
+    rows = paper_rows(loop)
+    files: list[Path] = []
+    if out_dir is None:
+        return PaperReport(rows=rows, files=files)
+    from hovertop import plots
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+
+    say("Fig. 2: mode frequencies against spin at h = 0.55 R")
+    curves = mode_curves(FIG2_HEIGHT, loop)
+    fig, axes = plots.new_figure(size=(6.4, 4.8))
+    plots.plot_mode_frequencies(curves, axes[0]).legend(fontsize=8, loc="upper left")
+    files.append(out / "fig2.png")
+    plots.save(fig, str(files[-1]))
+    files.append(out / "fig2.csv")
+    _write_csv(files[-1], ["omega_sqrt_g_over_R", "spin_inhomogeneous", "spin_homogeneous"],
+               [curves.inhomogeneous[1], curves.inhomogeneous[0],
+                spin_of_frequency(secular_coefficients(paper_top(FIG2_HEIGHT, loop),
+                                                       AxialField(H=loop.axial_field(
+                                                           FIG2_HEIGHT).H, dH=0.0, d2H=0.0)),
+                                  curves.inhomogeneous[1])])
+
+    say("Fig. 3: mode frequencies at five heights")
+    fig, axes = plots.new_figure(ncols=3, nrows=2, size=(13.0, 7.5))
+    columns: list[FloatArray] = []
+    header: list[str] = []
+    for ax, height in zip(axes, FIG3_HEIGHTS, strict=False):
+        c3 = mode_curves(height, loop)
+        plots.plot_mode_frequencies(c3, ax, comparisons=False)
+        if not header:
+            header.append("omega_sqrt_g_over_R")
+            columns.append(c3.inhomogeneous[1])
+        header.append(f"spin_h_{height:g}")
+        columns.append(c3.inhomogeneous[0])
+    axes[-1].axis("off")
+    files.append(out / "fig3.png")
+    plots.save(fig, str(files[-1]))
+    files.append(out / "fig3.csv")
+    _write_csv(files[-1], header, columns)
+
+    say("Figs. 4 and 5: stability region over heights and masses")
+    region, crit = region_data(loop)
+    b = region.branches
+    marks = {"h_min": crit.h_min, "h_c1": crit.h_c1, "h_c2": crit.h_c2, "h_c3": crit.h_c3}
+    fig, axes = plots.new_figure()
+    plots.plot_stability_region(region.heights, b.min1, b.min2, b.max, region.windows, marks,
+                                axes[0])
+    axes[0].set_title("Boundaries of the stability region, a = 0.25 R (Fig. 4)", fontsize=9)
+    files.append(out / "fig4.png")
+    plots.save(fig, str(files[-1]))
+    fig, axes = plots.new_figure()
+    mass_marks = {
+        f"m({k})": mass_at_height(loop, v) for k, v in marks.items() if v is not None
+    }
+    plots.plot_mass_region(region.masses, b.min1, b.min2, b.max, region.windows, mass_marks,
+                           axes[0])
+    axes[0].set_title("Stability region against the mass of the top (Fig. 5)", fontsize=9)
+    files.append(out / "fig5.png")
+    plots.save(fig, str(files[-1]))
+    files.append(out / "fig4_fig5.csv")
+    _write_csv(files[-1],
+               ["height_R", "mass_m0", "spin_min1", "spin_min2", "spin_max",
+                "window1_low", "window1_high", "window2_low", "window2_high"],
+               [region.heights, region.masses, b.min1, b.min2, b.max,
+                region.windows[:, 0, 0], region.windows[:, 0, 1],
+                region.windows[:, 1, 0], region.windows[:, 1, 1]])
+    return PaperReport(rows=rows, files=files)
+
+
+def rows_as_json(rows: list[PaperRow]) -> dict[str, list[dict[str, object]]]:
+    """The JSON document of ``hovertop paper --json``: {"rows": [{quantity, paper, ...}]}."""
+    out = []
+    for r in rows:
+        d = asdict(r)
+        d["rel_diff"] = r.rel_diff
+        out.append(d)
+    return {"rows": out}

@@ -1,0 +1,111 @@
+"""The one place where SI and the paper's dimensionless units meet.
+
+The physics core uses g = R = 1 (Gov, Shtrikman & Thomas, Sec. 3): lengths in R, times in
+sqrt(R/g), frequencies in omega0 = sqrt(g/R), fields in H0 (here a flux density B0 in tesla, so
+that mu B0 is an energy in joules with mu in A m^2), masses in m0 = mu B0/(g R) and moments of
+inertia in m0 R^2. A :class:`Scales` object holds R, B0, mu and g and converts with a table of
+factors; nothing else in hovertop multiplies by g or R.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+from scipy.constants import g as STANDARD_GRAVITY
+
+from hovertop._validation import require_positive
+
+__all__ = ["STANDARD_GRAVITY", "Quantity", "Scales", "rad_per_s_to_rpm", "rpm_to_rad_per_s"]
+
+
+class Quantity(Enum):
+    """Kinds of quantity that :class:`Scales` converts, with their SI unit."""
+
+    LENGTH = "m"
+    TIME = "s"
+    FREQUENCY = "rad/s"
+    MASS = "kg"
+    INERTIA = "kg m^2"
+    MOMENT = "A m^2"
+    FIELD = "T"
+    FIELD_GRADIENT = "T/m"
+    FIELD_CURVATURE = "T/m^2"
+    FORCE = "N"
+    ENERGY = "J"
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Scales:
+    """Unit system of the paper: g = R = 1, masses in m0 = mu B0/(g R).
+
+    Parameters
+    ----------
+    length_m : float
+        R, the length unit (the loop radius for the paper's base), metres.
+    field_T : float
+        B0, the field unit, tesla (|B| at the centre of the paper's loop).
+    moment_Am2 : float
+        mu, the top's magnetic moment, A m^2 (the moment unit).
+    gravity_m_s2 : float
+        g, m/s^2 (standard gravity by default).
+    """
+
+    length_m: float
+    field_T: float
+    moment_Am2: float
+    gravity_m_s2: float = STANDARD_GRAVITY
+
+    def __post_init__(self) -> None:
+        require_positive("length_m", self.length_m, "m")
+        require_positive("field_T", self.field_T, "T")
+        require_positive("moment_Am2", self.moment_Am2, "A m^2")
+        require_positive("gravity_m_s2", self.gravity_m_s2, "m/s^2")
+
+    @property
+    def omega0(self) -> float:
+        """sqrt(g/R), the frequency unit, rad/s."""
+        return math.sqrt(self.gravity_m_s2 / self.length_m)
+
+    @property
+    def mass_kg(self) -> float:
+        """m0 = mu B0 / (g R), the mass unit, kg."""
+        return self.moment_Am2 * self.field_T / (self.gravity_m_s2 * self.length_m)
+
+    def factor(self, kind: Quantity) -> float:
+        """SI value of one dimensionless unit of ``kind``."""
+        R, B0, mu = self.length_m, self.field_T, self.moment_Am2
+        m0, w0 = self.mass_kg, self.omega0
+        table = {
+            Quantity.LENGTH: R,
+            Quantity.TIME: 1.0 / w0,
+            Quantity.FREQUENCY: w0,
+            Quantity.MASS: m0,
+            Quantity.INERTIA: m0 * R * R,
+            Quantity.MOMENT: mu,
+            Quantity.FIELD: B0,
+            Quantity.FIELD_GRADIENT: B0 / R,
+            Quantity.FIELD_CURVATURE: B0 / (R * R),
+            Quantity.FORCE: m0 * self.gravity_m_s2,
+            Quantity.ENERGY: m0 * self.gravity_m_s2 * R,
+        }
+        return table[kind]
+
+    def to_si(self, kind: Quantity, value: float) -> float:
+        """Dimensionless ``value`` of ``kind`` in SI (unit ``kind.value``)."""
+        return value * self.factor(kind)
+
+    def from_si(self, kind: Quantity, value: float) -> float:
+        """SI ``value`` (unit ``kind.value``) of ``kind`` in the paper's units."""
+        return value / self.factor(kind)
+
+
+def rad_per_s_to_rpm(omega: float) -> float:
+    """Angular speed in rad/s to revolutions per minute."""
+    return omega * 60.0 / (2.0 * math.pi)
+
+
+def rpm_to_rad_per_s(rpm: float) -> float:
+    """Revolutions per minute to rad/s."""
+    return rpm * 2.0 * math.pi / 60.0
