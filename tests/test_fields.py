@@ -33,6 +33,7 @@ current I and radius a has centre field I/(2a).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -46,17 +47,17 @@ from hovertop.fields import AxialField, CurrentLoop, PointDipole
 
 # Closed forms of Eq. (18) vs the library on the axis: a few ulp of float64 rounding.
 AXIS_RTOL = 1e-12
-# Cauchy-integral derivatives (orders 3..6): trapezoid error ~ 2^-N is nil; rounding ~1e-14.
-HIGHER_DERIV_RTOL = 1e-11
+# Cauchy-integral derivatives (orders 3..6): trapezoid error ~ 2^-128 is nil; measured 1e-15.
+HIGHER_DERIV_RTOL = 1e-12
 # Fitted log-log slope of |H - Eq. 2| vs displacement: the next term is exactly cubic.
 EQ2_SLOPE_TOL = 0.05
 # Series and elliptic formulas just either side of the switch (|z| <= 3): measured <= 2e-13.
 SWITCH_RTOL = 1e-12
-# Richardson-extrapolated central differences with step 2e-3 x (distance to the wire): the
-# truncation is ~ 4 (h/d)^4 ~ 1e-10 and the rounding ~ 1e-15 d/h ~ 1e-12, relative to |G|.
-FD_RTOL = 1e-8
-# div H and curl H from the same differences, relative to the largest gradient entry.
-MAXWELL_RTOL = 1e-8
+# Richardson-extrapolated central differences with step h = 2e-3 d (d: distance to the wire):
+# truncation ~ 4 (h/d)^4 ~ 1e-10, rounding ~ 1e-15 d/h ~ 1e-12, relative to |G|; measured 2e-10.
+FD_RTOL = 2e-9
+# div H and curl H from the same differences, relative to the largest gradient entry (3e-10).
+MAXWELL_RTOL = 2e-9
 # Biot-Savart by the N-point trapezoid rule: error ~ exp(-N d) is nil; measured ~1e-14.
 BIOT_SAVART_RTOL = 1e-12
 # Number of trapezoid nodes for Biot-Savart (spectral convergence for d >= 0.05 R).
@@ -69,7 +70,7 @@ FAR_FIELD_C = 2.0
 # Same bound for the gradient: measured <= 2.5 (R/r)^2.
 FAR_GRADIENT_C = 3.0
 # err * r^2 must be the same at r = 50 R and 500 R up to the next term, O((R/r)^2) = 4e-4.
-FAR_SCALING_RTOL = 1e-2
+FAR_SCALING_RTOL = 5e-3
 # Exact scaling laws: only rounding of a x / a, amplified near the wire by ~1/d.
 SCALING_RTOL = 1e-12
 # Rotations about z: rounding of the rotated coordinates, amplified near the wire.
@@ -134,31 +135,30 @@ def biot_savart(
 
 
 def fd_gradient(
-    field, points: np.ndarray, steps: np.ndarray
-) -> np.ndarray:  # field: callable (n, 3) -> (n, 3)
-    """Richardson-extrapolated central differences: G[k, i, j] = dH_i/dx_j, error O(h^4)."""
-    n = points.shape[0]
-    grad = np.empty((n, 3, 3))
+    field: Callable[[np.ndarray], np.ndarray], points: np.ndarray, steps: np.ndarray
+) -> np.ndarray:
+    """Richardson-extrapolated central differences of ``field``: G[k, i, j] = dH_i/dx_j.
+
+    ``steps`` (n,) is the step per point; the error is O(h^4) (central differences at h and 2h
+    combined to cancel the h^2 term).
+    """
+    grad = np.empty((points.shape[0], 3, 3))
     for j in range(3):
-        e = np.zeros(3)
-        e[j] = 1.0
-        shift = steps[:, None] * e
+        shift = np.zeros_like(points)
+        shift[:, j] = steps
 
-        def central(s: np.ndarray) -> np.ndarray:
-            return (field(points + s) - field(points - s)) / (2.0 * np.linalg.norm(s, axis=1))[
-                :, None
-            ]
+        def central(s: np.ndarray, h: np.ndarray) -> np.ndarray:
+            diff = field(points + s) - field(points - s)
+            return np.asarray(diff / (2.0 * h[:, None]), dtype=np.float64)
 
-        d_h = central(shift)
-        d_2h = central(2.0 * shift)
-        grad[:, :, j] = (4.0 * d_h - d_2h) / 3.0
+        grad[:, :, j] = (4.0 * central(shift, steps) - central(2.0 * shift, 2.0 * steps)) / 3.0
     return grad
 
 
 def wire_distance(points: np.ndarray, radius: float = 1.0) -> np.ndarray:
     """Distance of each point to the wire circle rho = radius, z = 0."""
     rho = np.hypot(points[:, 0], points[:, 1])
-    return np.hypot(rho - radius, points[:, 2])
+    return np.asarray(np.hypot(rho - radius, points[:, 2]), dtype=np.float64)
 
 
 def random_points(rng: np.random.Generator, n: int, half_width: float = 3.0) -> np.ndarray:
@@ -185,15 +185,20 @@ def gradient_scale(loop: CurrentLoop, points: np.ndarray) -> float:
 def point_rel_err(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Per-point |a - b| / |b| over the trailing axes (vector or tensor norm)."""
     axes = tuple(range(1, a.ndim))
-    return np.sqrt(np.sum((a - b) ** 2, axis=axes) / np.sum(b**2, axis=axes))
+    ratio = np.sum((a - b) ** 2, axis=axes) / np.sum(b**2, axis=axes)
+    return np.asarray(np.sqrt(ratio), dtype=np.float64)
 
 
 # Hypothesis strategies: a point in cylindrical coordinates, away from the unit wire.
-finite = {"allow_nan": False, "allow_infinity": False, "allow_subnormal": False}
+def reals(low: float, high: float) -> st.SearchStrategy[float]:
+    """Finite, normal (not subnormal) floats in [low, high]."""
+    return st.floats(low, high, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+
+
 cyl_points = st.tuples(
-    st.floats(0.0, 3.0, **finite),  # rho / a
-    st.floats(0.0, 2.0 * math.pi, **finite),  # phi
-    st.floats(-3.0, 3.0, **finite),  # z / a
+    reals(0.0, 3.0),  # rho / a
+    reals(0.0, 2.0 * math.pi),  # phi
+    reals(-3.0, 3.0),  # z / a
 )
 
 
@@ -231,10 +236,10 @@ def test_axial_derivatives_match_eq18() -> None:
 def test_axial_field_matches_eq18(h: float) -> None:
     axial = CurrentLoop().axial_field(h)
     assert isinstance(axial, AxialField)
-    H, dH, d2H = (float(v) for v in eq18(np.array(h)))
-    assert axial.H == pytest.approx(H, rel=AXIS_RTOL)
-    assert axial.dH == pytest.approx(dH, rel=AXIS_RTOL, abs=1e-300)
-    assert axial.d2H == pytest.approx(d2H, rel=AXIS_RTOL)
+    got = np.array([axial.H, axial.dH, axial.d2H])
+    ref = np.array([float(v) for v in eq18(np.array(h))])
+    # atol: H'(0) = 0 exactly.
+    np.testing.assert_allclose(got, ref, rtol=AXIS_RTOL, atol=AXIS_RTOL)
 
 
 # ----------------------------------------------------------------------------- 2. higher orders
@@ -315,8 +320,8 @@ def test_continuous_across_series_switch(z: float, phi: float) -> None:
 
 @pytest.mark.xfail(
     reason=(
-        "library bug: the elliptic branch loses ~log10(z^2) digits far above the loop, so the "
-        "switch at rho = 0.02 sqrt(1+z^2) jumps by ~6e-12 (gradient) at z = 10"
+        "library bug: far above the loop the elliptic branch loses digits (K and E cancel), "
+        "so the switch at rho = 0.02 sqrt(1+z^2) jumps: gradient 6e-12 at z = 10, 2e-10 at 50"
     ),
     strict=True,
 )
@@ -334,8 +339,8 @@ def test_continuous_across_series_switch_far_above(z: float) -> None:
 @settings(deadline=None, max_examples=50)
 @given(
     point=cyl_points,
-    radius=st.floats(0.05, 20.0, **finite),
-    center_field=st.floats(0.01, 100.0, **finite),
+    radius=reals(0.05, 20.0),
+    center_field=reals(0.01, 100.0),
     sign=st.sampled_from([-1.0, 1.0]),
 )
 def test_gradient_matches_finite_differences(
@@ -385,7 +390,11 @@ def test_divergence_and_curl_vanish(radius: float, center_field: float) -> None:
     scale = np.max(np.abs(G_fd), axis=(1, 2))
     div = np.trace(G_fd, axis1=1, axis2=2)
     curl = np.stack(
-        [G_fd[:, 2, 1] - G_fd[:, 1, 2], G_fd[:, 0, 2] - G_fd[:, 2, 0], G_fd[:, 1, 0] - G_fd[:, 0, 1]],
+        [
+            G_fd[:, 2, 1] - G_fd[:, 1, 2],
+            G_fd[:, 0, 2] - G_fd[:, 2, 0],
+            G_fd[:, 1, 0] - G_fd[:, 0, 1],
+        ],
         axis=-1,
     )
     assert np.max(np.abs(div) / scale) < MAXWELL_RTOL
@@ -449,7 +458,7 @@ def _directions() -> np.ndarray:
     rng = np.random.default_rng(3)
     d = rng.normal(size=(40, 3))
     d = np.vstack([d, [[0, 0, 1], [0, 0, -1], [1, 0, 0], [0.6, 0.8, 0]]])
-    return d / np.linalg.norm(d, axis=1)[:, None]
+    return np.asarray(d / np.linalg.norm(d, axis=1)[:, None], dtype=np.float64)
 
 
 @pytest.mark.parametrize("r", [50.0, 100.0, 200.0, 500.0])
@@ -483,8 +492,8 @@ def test_on_axis_far_field_correction_is_three_halves() -> None:
 @settings(deadline=None, max_examples=50)
 @given(
     point=cyl_points,
-    radius=st.floats(0.01, 100.0, **finite),
-    center_field=st.floats(1e-3, 1e3, **finite),
+    radius=reals(0.01, 100.0),
+    center_field=reals(1e-3, 1e3),
     sign=st.sampled_from([-1.0, 1.0]),
 )
 def test_scaling_with_radius_and_center_field(
@@ -512,7 +521,7 @@ def _rotation_z(angle: float) -> np.ndarray:
 
 
 @settings(deadline=None, max_examples=50)
-@given(point=cyl_points, angle=st.floats(-2.0 * math.pi, 2.0 * math.pi, **finite))
+@given(point=cyl_points, angle=reals(-2.0 * math.pi, 2.0 * math.pi))
 def test_rotation_about_z(point: tuple[float, float, float], angle: float) -> None:
     rho, phi, z = point
     assume(math.hypot(rho - 1.0, z) > WIRE_CLEARANCE)

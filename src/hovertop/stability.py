@@ -210,8 +210,29 @@ def _real_cubic_roots(c3: FloatArray, c2: FloatArray, c1: FloatArray, c0: FloatA
             r = 2.0 * np.sqrt(-pt / 3.0)
             arg = np.clip(3.0 * qt / (pt * r), -1.0, 1.0)
             theta = np.arccos(arg) / 3.0
-            for k in range(3):
-                roots[three, k] = r * np.cos(theta - 2.0 * np.pi * k / 3.0)
+            trig = np.stack(
+                [r * np.cos(theta - 2.0 * np.pi * k / 3.0) for k in range(3)], axis=1
+            ) + shift[three, None]
+            # The trigonometric roots are accurate to ~eps * max|root| in absolute terms, which
+            # ruins the small roots when their sizes differ by many decades (I1 -> 0). Keep the
+            # largest root, polish it, and get the other two from Vieta's relations
+            # (r2 r3 = -d / r1, r2 + r3 = (c - r2 r3) / r1), solved without cancellation.
+            bt, ct, dt = b[three], c[three], d[three]
+            r1 = trig[np.arange(trig.shape[0]), np.argmax(np.abs(trig), axis=1)]
+            for _ in range(3):
+                f1 = ((r1 + bt) * r1 + ct) * r1 + dt
+                fp1 = (3.0 * r1 + 2.0 * bt) * r1 + ct
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    r1 = np.where(fp1 != 0.0, r1 - f1 / fp1, r1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                prod = -dt / r1
+                total = (ct - prod) / r1
+                disc2 = np.maximum(total * total - 4.0 * prod, 0.0)
+                r2 = 0.5 * (total + np.copysign(np.sqrt(disc2), total))
+                r3 = np.where(r2 != 0.0, prod / r2, 0.0)
+            ok = r1 != 0.0
+            trig[ok] = np.column_stack([r1, r2, r3])[ok]
+            roots[three] = trig - shift[three, None]
         one = ~three
         if np.any(one):
             qo, po = q[one], p[one]
