@@ -54,7 +54,9 @@ def test_too_heavy_is_explained_with_numbers():
     with pytest.raises(NoEquilibriumError) as info:
         equilibrium_heights(LOOP, 0.95)
     text = str(info.value)
-    assert "0.95" in text and f"{PEAK_LIFT:.4g}" in text and "h = 0.5 R" in text
+    assert "0.95" in text
+    assert f"{PEAK_LIFT:.4g}" in text
+    assert "h = 0.5 R" in text
     assert "%" in text  # the remedy says by how much
 
 
@@ -82,5 +84,5 @@ class _GrowingField:
 
 
 def test_no_lift_where_the_field_grows_upward():
-    with pytest.raises(NoEquilibriumError, match="no mass hovers at height 0.3 R"):
+    with pytest.raises(NoEquilibriumError, match=r"no mass hovers at height 0\.3 R"):
         equilibrium_mass(_GrowingField(), 0.3)

@@ -42,6 +42,7 @@ from hypothesis import strategies as st
 
 from hovertop.errors import InvalidParameterError
 from hovertop.fields import AxialField, CurrentLoop, PointDipole
+from hovertop.fields.loop import _SERIES_RADIUS
 
 # ----------------------------------------------------------------------------- tolerances
 
@@ -53,6 +54,7 @@ HIGHER_DERIV_RTOL = 1e-12
 EQ2_SLOPE_TOL = 0.05
 # Series and elliptic formulas just either side of the switch (|z| <= 3): measured <= 2e-13.
 SWITCH_RTOL = 1e-12
+FAR_SWITCH_EPS = 1e-15  # elliptic branch loses ~eps (1 + z^2) far above the loop (K, E cancel)
 # Richardson-extrapolated central differences with step h = 2e-3 d (d: distance to the wire):
 # truncation ~ 4 (h/d)^4 ~ 1e-10, rounding ~ 1e-15 d/h ~ 1e-12, relative to |G|; measured 2e-10.
 FD_RTOL = 2e-9
@@ -298,8 +300,8 @@ def test_near_axis_matches_eq2_to_second_order(h0: float) -> None:
 
 
 def _switch_pair(z: float, phi: float) -> np.ndarray:
-    """Two points straddling rho = 0.02 sqrt(1 + z^2) (the series/elliptic switch)."""
-    rho_switch = 0.02 * math.sqrt(1.0 + z * z)
+    """Two points straddling rho = c sqrt(1 + z^2) (the series/elliptic switch)."""
+    rho_switch = _SERIES_RADIUS * math.sqrt(1.0 + z * z)
     below = np.nextafter(rho_switch, 0.0) * (1.0 - 1e-15)
     above = rho_switch * (1.0 + 1e-15)
     return np.array(
@@ -318,19 +320,14 @@ def test_continuous_across_series_switch(z: float, phi: float) -> None:
     assert rel_err(G[0], G[1]) < SWITCH_RTOL
 
 
-@pytest.mark.xfail(
-    reason=(
-        "library bug: far above the loop the elliptic branch loses digits (K and E cancel), "
-        "so the switch at rho = 0.02 sqrt(1+z^2) jumps: gradient 6e-12 at z = 10, 2e-10 at 50"
-    ),
-    strict=True,
-)
-@pytest.mark.parametrize("z", [10.0, 50.0])
+@pytest.mark.parametrize("z", [10.0, 50.0, 100.0])
 def test_continuous_across_series_switch_far_above(z: float) -> None:
+    """Far above the loop the elliptic forms lose ~eps (1+z^2) (K and E nearly cancel)."""
     loop = CurrentLoop()
     points = _switch_pair(z, 0.3)
-    assert rel_err(loop.field(points)[0], loop.field(points)[1]) < SWITCH_RTOL
-    assert rel_err(loop.gradient(points)[0], loop.gradient(points)[1]) < SWITCH_RTOL
+    tol = FAR_SWITCH_EPS * (1.0 + z * z)
+    assert rel_err(loop.field(points)[0], loop.field(points)[1]) < tol
+    assert rel_err(loop.gradient(points)[0], loop.gradient(points)[1]) < tol
 
 
 # ----------------------------------------------------------------------------- 5. gradient

@@ -82,4 +82,5 @@ def test_region_masses_are_eq8():
 def test_classical_spin_region_has_no_h_c2():
     crit = critical_heights(LOOP, Top.classical_spin(mass=1.0, I3=0.03125))
     assert crit.h_c2 is None
-    assert crit.h_c3 is not None and crit.h_c3 > crit.h_c1
+    assert crit.h_c3 is not None
+    assert crit.h_c3 > crit.h_c1

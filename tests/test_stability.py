@@ -63,10 +63,12 @@ def test_eq17_matches_eq16_at_equilibrium():
     H, dH, d2H = f.H, f.dH, f.d2H
     m, I1, I3, g = top.mass, top.I1, top.I3, 1.0
     w = np.linspace(0.05, 30, 200)
-    eq17 = (2 * I1 * dH * w**4 - g * (I1 * d2H + 2 * m * H) * w**2
-            - m * g**2 * (0.5 * dH - H * d2H / dH)) / (2 * I3 * dH * w**3 - g * I3 * d2H * w)
-    np.testing.assert_allclose(spin_of_frequency(secular_coefficients(top, f), w), eq17,
-                               rtol=EXACT)
+    eq17 = (
+        2 * I1 * dH * w**4
+        - g * (I1 * d2H + 2 * m * H) * w**2
+        - m * g**2 * (0.5 * dH - H * d2H / dH)
+    ) / (2 * I3 * dH * w**3 - g * I3 * d2H * w)
+    np.testing.assert_allclose(spin_of_frequency(secular_coefficients(top, f), w), eq17, rtol=EXACT)
 
 
 @given(
@@ -176,8 +178,11 @@ def test_slow_precession_goes_like_mu_H_over_I3_spin():
     top, f = disk_at(0.55)
     for spin in (9.0, 12.0, 15.0):
         modes = mode_frequencies(top, f, spin)
-        (slow,) = [w.real for w, lab in zip(modes.frequencies, modes.labels) if lab ==
-                   "slow precession"]
+        (slow,) = [
+            w.real
+            for w, lab in zip(modes.frequencies, modes.labels, strict=True)
+            if lab == "slow precession"
+        ]
         assert slow == pytest.approx(abs(f.H) / (top.I3 * spin), rel=0.2)
 
 
@@ -239,8 +244,9 @@ def test_branches_at_paper_heights():
 
 
 def test_polynomial_rejects_arrays():
-    c = coefficients_from_arrays([1, 1], 1, [0.1, 0.1], [0.2, 0.2], [-0.6] * 2, [0.8] * 2,
-                                 [-0.3] * 2)
+    c = coefficients_from_arrays(
+        [1, 1], 1, [0.1, 0.1], [0.2, 0.2], [-0.6] * 2, [0.8] * 2, [-0.3] * 2
+    )
     with pytest.raises(ValueError, match="scalar coefficients"):
         c.polynomial(10.0)
 

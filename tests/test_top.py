@@ -9,7 +9,7 @@ from hovertop import InvalidParameterError, Top
 
 def test_disk_is_the_papers():
     t = Top.disk(mass=2.0, radius=0.5)
-    assert (t.I1, t.I3) == (pytest.approx(0.125), pytest.approx(0.25))
+    assert (pytest.approx(0.125), pytest.approx(0.25)) == (t.I1, t.I3)
     assert t.anisotropy == pytest.approx(2.0)
 
 
@@ -17,8 +17,8 @@ def test_ring_and_cylinder():
     ring = Top.ring(mass=1.0, radius=2.0)
     assert (ring.I1, ring.I3) == (2.0, 4.0)
     cyl = Top.cylinder(mass=3.0, radius=1.0, length=2.0)
-    assert cyl.I3 == pytest.approx(1.5)
-    assert cyl.I1 == pytest.approx(3.0 * (0.25 + 4.0 / 12.0))
+    assert pytest.approx(1.5) == cyl.I3
+    assert pytest.approx(3.0 * (0.25 + 4.0 / 12.0)) == cyl.I1
     cigar = Top.cylinder(mass=1.0, radius=0.1, length=1.0)
     assert cigar.anisotropy < 1.0
     # a very short cylinder is a disk
@@ -27,9 +27,10 @@ def test_ring_and_cylinder():
 
 def test_classical_spin_and_with_mass():
     t = Top.classical_spin(mass=1.0, I3=0.1)
-    assert t.I1 == 0.0 and t.anisotropy == float("inf")
+    assert t.I1 == 0.0
+    assert t.anisotropy == float("inf")
     d = Top.disk(mass=1.0, radius=0.25).with_mass(2.0)
-    assert d.I3 == pytest.approx(2.0 * 0.25**2 / 2)
+    assert pytest.approx(2.0 * 0.25**2 / 2) == d.I3
 
 
 @pytest.mark.parametrize(

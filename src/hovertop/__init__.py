@@ -6,6 +6,7 @@ sqrt(g/R), masses in m0 = mu H0/(g R), fields in H0. SI conversions live in
 :mod:`hovertop.units`.
 """
 
+from hovertop.equilibrium import equilibrium_heights, equilibrium_mass, maximum_lift
 from hovertop.errors import (
     ForceBalanceWarning,
     HovertopError,
@@ -15,7 +16,6 @@ from hovertop.errors import (
     VerticallyUnstableError,
 )
 from hovertop.fields import AxialField, CurrentLoop, PointDipole
-from hovertop.equilibrium import equilibrium_heights, equilibrium_mass, maximum_lift
 from hovertop.stability import (
     Modes,
     Window,

@@ -73,14 +73,16 @@ def require_finite_array(name: str, value: Any, unit: str | None = None) -> Floa
     try:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise InvalidParameterError(_message(name, "an array of real numbers", value, unit)) from None
+        raise InvalidParameterError(
+            _message(name, "an array of real numbers", value, unit)
+        ) from None
     if not np.all(np.isfinite(array)):
         raise InvalidParameterError(_message(name, "finite everywhere", value, unit))
     return array
 
 
 def require_points(name: str, value: Any, unit: str | None = None) -> FloatArray:
-    """Return ``value`` as a finite array of shape ``(n, 3)`` (a single point becomes ``(1, 3)``)."""
+    """Return ``value`` as a finite (n, 3) array; a single point becomes shape (1, 3)."""
     array = require_finite_array(name, value, unit)
     if array.ndim == 1 and array.shape == (3,):
         array = array[np.newaxis, :]

@@ -110,6 +110,4 @@ def lateral_stability_limit(
             f"= {h_min:.6g} R within the heights searched."
         )
     i = int(change[0])
-    return float(
-        brentq(lambda h: float(lateral([h])[0]), heights[i], heights[i + 1], xtol=1e-15)
-    )
+    return float(brentq(lambda h: float(lateral([h])[0]), heights[i], heights[i + 1], xtol=1e-15))

@@ -75,8 +75,10 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     for r in notes:
         print(f"  {r.quantity}: {r.note}")
     if report.files:
-        print(f"Wrote {len(report.files)} files to {args.out}: "
-              + ", ".join(p.name for p in report.files))
+        print(
+            f"Wrote {len(report.files)} files to {args.out}: "
+            + ", ".join(p.name for p in report.files)
+        )
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows_as_json(report.rows), fh, indent=2)
@@ -221,10 +223,14 @@ def _window_si(args: argparse.Namespace) -> int:
     if not report.windows_rad_s:
         print("  no spin is stable.")
     for (lo, hi), (lo_rpm, hi_rpm) in zip(report.windows_rad_s, report.windows_rpm, strict=True):
-        print(f"  stable for {_format(lo)} < Omega_s < {_format(hi)} rad/s"
-              f"  ({_format(lo_rpm, 5)} to {_format(hi_rpm, 5)} rpm)")
-    print(f"  vertical mode: {report.vertical_Hz:.4g} Hz; adiabatic lateral mode: "
-          f"{_format(report.adiabatic_lateral_Hz, 4)} Hz")
+        print(
+            f"  stable for {_format(lo)} < Omega_s < {_format(hi)} rad/s"
+            f"  ({_format(lo_rpm, 5)} to {_format(hi_rpm, 5)} rpm)"
+        )
+    print(
+        f"  vertical mode: {report.vertical_Hz:.4g} Hz; adiabatic lateral mode: "
+        f"{_format(report.adiabatic_lateral_Hz, 4)} Hz"
+    )
     if report.spin_rad_s is not None:
         print(f"  mode frequencies at {report.spin_rad_s:.5g} rad/s (Hz, signed by sense):")
         for f, label in zip(report.mode_frequencies_Hz, report.mode_labels, strict=True):
@@ -245,8 +251,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("paper", help="reproduce the paper's numbers and Figs. 2-5")
-    p.add_argument("--out", default="hovertop-paper", metavar="DIR",
-                   help="folder for the figures (PNG) and their data (CSV); default %(default)s")
+    p.add_argument(
+        "--out",
+        default="hovertop-paper",
+        metavar="DIR",
+        help="folder for the figures (PNG) and their data (CSV); default %(default)s",
+    )
     p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE")
     p.set_defaults(func=_cmd_paper)
 
@@ -262,16 +272,20 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
     w.add_argument("--I1", type=float, help="transverse moment of inertia, units of m0 R^2")
     w.add_argument("--I3", type=float, help="axial moment of inertia, units of m0 R^2")
-    w.add_argument("--spin", type=float,
-                   help="spin for the mode frequencies, sqrt(g/R) (default: window centre)")
+    w.add_argument(
+        "--spin",
+        type=float,
+        help="spin for the mode frequencies, sqrt(g/R) (default: window centre)",
+    )
     w.add_argument("--mass-kg", dest="mass_kg", type=float, help="top mass, kg")
     w.add_argument("--moment-Am2", dest="moment_Am2", type=float, help="top moment, A m^2")
     w.add_argument("--I1-kgm2", dest="I1_kgm2", type=float, help="I1, kg m^2")
     w.add_argument("--I3-kgm2", dest="I3_kgm2", type=float, help="I3, kg m^2")
     w.add_argument("--field-T", dest="field_T", type=float, help="on-axis B at the hover point, T")
     w.add_argument("--gradient-T-per-m", dest="gradient_T_per_m", type=float, help="dB/dz, T/m")
-    w.add_argument("--curvature-T-per-m2", dest="curvature_T_per_m2", type=float,
-                   help="d2B/dz2, T/m^2")
+    w.add_argument(
+        "--curvature-T-per-m2", dest="curvature_T_per_m2", type=float, help="d2B/dz2, T/m^2"
+    )
     w.add_argument("--spin-rpm", type=float, help="SI mode: spin for the mode frequencies, rpm")
     w.add_argument("--json", action="store_true", help="print JSON instead of text")
     w.set_defaults(func=_cmd_window)

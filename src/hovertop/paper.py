@@ -21,6 +21,7 @@ from hovertop.adiabatic import lateral_stability_limit
 from hovertop.equilibrium import equilibrium_mass
 from hovertop.fields.base import AxialField
 from hovertop.fields.loop import CurrentLoop
+from hovertop.plots import ModeCurves
 from hovertop.region import (
     CriticalHeights,
     StabilityRegion,
@@ -57,6 +58,8 @@ RATIO_RADII = (0.1, 0.15, 0.2, 0.25, 0.3)
 #: The introduction's Levitron: hover height ~3 cm, spin ~25 Hz (Sec. 1.2). With h = 0.55 R this
 #: fixes R = 3 cm / 0.55 for the frequency estimates.
 LEVITRON_HEIGHT_M = 0.03
+#: The mass window as the paper prints it (Sec. 3), units of m0.
+PAPER_MASS_MIN, PAPER_MASS_MAX = 0.803, 0.859
 LEVITRON_SPIN_HZ = 25.0
 
 
@@ -127,42 +130,109 @@ def paper_rows(loop: CurrentLoop | None = None) -> list[PaperRow]:
     ratio_c, _ = _spin_ratio_coefficient(loop, h)
     lev = _levitron_estimates(loop)
     a_txt = f"a = {PAPER_TOP_RADIUS:g} R"
-    rows = [
-        PaperRow("spin_min", 7.1, window.lower, "sqrt(g/R)",
-                 f"minimum spin at h = {h:g} R, {a_txt} (Fig. 2)"),
-        PaperRow("spin_max", 19.3, window.upper, "sqrt(g/R)",
-                 f"maximum spin at h = {h:g} R, {a_txt} (Fig. 2)"),
-        PaperRow("homogeneous_spin_min", None, homogeneous_minimum_spin(top, field),
-                 "sqrt(g/R)", "minimum spin in a homogeneous field, sqrt(4 mu |H| I1)/I3",
-                 "paper: 'almost the same' as spin_min"),
+    return [
+        PaperRow(
+            "spin_min",
+            7.1,
+            window.lower,
+            "sqrt(g/R)",
+            f"minimum spin at h = {h:g} R, {a_txt} (Fig. 2)",
+        ),
+        PaperRow(
+            "spin_max",
+            19.3,
+            window.upper,
+            "sqrt(g/R)",
+            f"maximum spin at h = {h:g} R, {a_txt} (Fig. 2)",
+        ),
+        PaperRow(
+            "homogeneous_spin_min",
+            None,
+            homogeneous_minimum_spin(top, field),
+            "sqrt(g/R)",
+            "minimum spin in a homogeneous field, sqrt(4 mu |H| I1)/I3",
+            "paper: 'almost the same' as spin_min",
+        ),
         PaperRow("h_min", 0.5, crit.h_min, "R", "lowest stable height, H'' = 0 (Eq. 18)"),
-        PaperRow("h_c1", math.sqrt(2 / 5), crit.h_c1, "R",
-                 "new minimum Omega_min2 appears (paper: sqrt(2/5) R)"),
-        PaperRow("adiabatic_lateral_limit", math.sqrt(2 / 5), lateral_stability_limit(loop), "R",
-                 "adiabatic E_eff loses lateral curvature (Eq. 1; paper: sqrt(2/5) R)"),
+        PaperRow(
+            "h_c1",
+            math.sqrt(2 / 5),
+            crit.h_c1,
+            "R",
+            "new minimum Omega_min2 appears (paper: sqrt(2/5) R)",
+        ),
+        PaperRow(
+            "adiabatic_lateral_limit",
+            math.sqrt(2 / 5),
+            lateral_stability_limit(loop),
+            "R",
+            "adiabatic E_eff loses lateral curvature (Eq. 1; paper: sqrt(2/5) R)",
+        ),
         PaperRow("h_c2", 0.634, crit.h_c2, "R", "Omega_min2 overtakes Omega_min1 (Fig. 4)"),
         PaperRow("h_c3", 0.658, crit.h_c3, "R", "top of the stability region (Fig. 4)"),
-        PaperRow("mass_min", 0.803, masses.lower, "m0", f"lightest stable mass, {a_txt} (Fig. 5)"),
-        PaperRow("mass_max", 0.859, masses.upper, "m0", f"heaviest stable mass, {a_txt} (Fig. 5)"),
-        PaperRow("mass_tolerance_percent", 7.0, masses.tolerance_percent, "%",
-                 "100 (m_max - m_min)/m_max (Eq. 19)",
-                 "paper: '≃ 7 %', from its rounded masses (0.859 - 0.803)/0.859 = 6.52 %"),
-        PaperRow("mass_at_h_c1", 0.818, mass_at_height(loop, crit.h_c1 or math.nan), "m0",
-                 "mass hovering at h_c1: below it 'difficult to access' (Sec. 3)"),
-        PaperRow("spin_ratio_coefficient", 0.66, ratio_c, "1",
-                 f"c in Omega_max/Omega_min = c R/a, least squares over a = "
-                 f"{RATIO_RADII[0]:g}..{RATIO_RADII[-1]:g} R at h = {h:g} R (Sec. 4)"),
-        PaperRow("levitron_lateral_Hz", 1.0, lev["lateral"], "Hz",
-                 f"mean |vibrational mode| at spin {LEVITRON_SPIN_HZ:g} Hz, R = 3 cm/0.55",
-                 "paper (Sec. 1.2): 'Omega_lateral ≃ 1 Hz'; order of magnitude"),
-        PaperRow("levitron_precession_Hz", 5.0, lev["precession"], "Hz",
-                 f"slow precession at spin {LEVITRON_SPIN_HZ:g} Hz, R = 3 cm/0.55",
-                 "paper (Sec. 1.2): 'Omega_precession ~ 5 Hz'; order of magnitude"),
-        PaperRow("tilt_closing_deg", 0.45, None, "deg",
-                 "base tilt at which the mass tolerance closes (Sec. 3)",
-                 "needs the full 6-DOF linearisation (not in this release)"),
+        PaperRow(
+            "mass_min",
+            PAPER_MASS_MIN,
+            masses.lower,
+            "m0",
+            f"lightest stable mass, {a_txt} (Fig. 5)",
+        ),
+        PaperRow(
+            "mass_max",
+            PAPER_MASS_MAX,
+            masses.upper,
+            "m0",
+            f"heaviest stable mass, {a_txt} (Fig. 5)",
+        ),
+        PaperRow(
+            "mass_tolerance_percent",
+            7.0,
+            masses.tolerance_percent,
+            "%",
+            "100 (m_max - m_min)/m_max (Eq. 19)",
+            f"paper: '≃ 7 %', from its rounded masses (0.859 - 0.803)/0.859 = "
+            f"{100 * (PAPER_MASS_MAX - PAPER_MASS_MIN) / PAPER_MASS_MAX:.2f} %",
+        ),
+        PaperRow(
+            "mass_at_h_c1",
+            0.818,
+            mass_at_height(loop, crit.h_c1 or math.nan),
+            "m0",
+            "mass hovering at h_c1: below it 'difficult to access' (Sec. 3)",
+        ),
+        PaperRow(
+            "spin_ratio_coefficient",
+            0.66,
+            ratio_c,
+            "1",
+            f"c in Omega_max/Omega_min = c R/a, least squares over a = "
+            f"{RATIO_RADII[0]:g}..{RATIO_RADII[-1]:g} R at h = {h:g} R (Sec. 4)",
+        ),
+        PaperRow(
+            "levitron_lateral_Hz",
+            1.0,
+            lev["lateral"],
+            "Hz",
+            f"mean |vibrational mode| at spin {LEVITRON_SPIN_HZ:g} Hz, R = 3 cm/0.55",
+            "paper (Sec. 1.2): 'Omega_lateral ≃ 1 Hz'; order of magnitude",
+        ),
+        PaperRow(
+            "levitron_precession_Hz",
+            5.0,
+            lev["precession"],
+            "Hz",
+            f"slow precession at spin {LEVITRON_SPIN_HZ:g} Hz, R = 3 cm/0.55",
+            "paper (Sec. 1.2): 'Omega_precession ~ 5 Hz'; order of magnitude",
+        ),
+        PaperRow(
+            "tilt_closing_deg",
+            0.45,
+            None,
+            "deg",
+            "base tilt at which the mass tolerance closes (Sec. 3)",
+            "needs the full 6-DOF linearisation (not in this release)",
+        ),
     ]
-    return rows
 
 
 # --------------------------------------------------------------------------------------------
@@ -170,10 +240,8 @@ def paper_rows(loop: CurrentLoop | None = None) -> list[PaperRow]:
 # --------------------------------------------------------------------------------------------
 
 
-def mode_curves(height: float, loop: CurrentLoop | None = None, n: int = 4001):
+def mode_curves(height: float, loop: CurrentLoop | None = None, n: int = 4001) -> ModeCurves:
     """Data of Fig. 2 (one panel of Fig. 3) at ``height``: see :class:`plots.ModeCurves`."""
-    from hovertop.plots import ModeCurves  # plots is above paper's data in the layering
-
     loop = loop or CurrentLoop()
     top = paper_top(height, loop)
     field = loop.axial_field(height)
@@ -193,8 +261,9 @@ def mode_curves(height: float, loop: CurrentLoop | None = None, n: int = 4001):
     )
 
 
-def region_data(loop: CurrentLoop | None = None, n: int = 1201) -> tuple[StabilityRegion,
-                                                                         CriticalHeights]:
+def region_data(
+    loop: CurrentLoop | None = None, n: int = 1201
+) -> tuple[StabilityRegion, CriticalHeights]:
     """Data of Figs. 4 and 5: the region over heights h_min..0.68 R and the critical heights."""
     loop = loop or CurrentLoop()
     shape = Top.disk(mass=1.0, radius=PAPER_TOP_RADIUS)
@@ -252,12 +321,21 @@ def reproduce(
     files.append(out / "fig2.png")
     plots.save(fig, str(files[-1]))
     files.append(out / "fig2.csv")
-    _write_csv(files[-1], ["omega_sqrt_g_over_R", "spin_inhomogeneous", "spin_homogeneous"],
-               [curves.inhomogeneous[1], curves.inhomogeneous[0],
-                spin_of_frequency(secular_coefficients(paper_top(FIG2_HEIGHT, loop),
-                                                       AxialField(H=loop.axial_field(
-                                                           FIG2_HEIGHT).H, dH=0.0, d2H=0.0)),
-                                  curves.inhomogeneous[1])])
+    _write_csv(
+        files[-1],
+        ["omega_sqrt_g_over_R", "spin_inhomogeneous", "spin_homogeneous"],
+        [
+            curves.inhomogeneous[1],
+            curves.inhomogeneous[0],
+            spin_of_frequency(
+                secular_coefficients(
+                    paper_top(FIG2_HEIGHT, loop),
+                    AxialField(H=loop.axial_field(FIG2_HEIGHT).H, dH=0.0, d2H=0.0),
+                ),
+                curves.inhomogeneous[1],
+            ),
+        ],
+    )
 
     say("Fig. 3: mode frequencies at five heights")
     fig, axes = plots.new_figure(ncols=3, nrows=2, size=(13.0, 7.5))
@@ -282,27 +360,46 @@ def reproduce(
     b = region.branches
     marks = {"h_min": crit.h_min, "h_c1": crit.h_c1, "h_c2": crit.h_c2, "h_c3": crit.h_c3}
     fig, axes = plots.new_figure()
-    plots.plot_stability_region(region.heights, b.min1, b.min2, b.max, region.windows, marks,
-                                axes[0])
+    plots.plot_stability_region(
+        region.heights, b.min1, b.min2, b.max, region.windows, marks, axes[0]
+    )
     axes[0].set_title("Boundaries of the stability region, a = 0.25 R (Fig. 4)", fontsize=9)
     files.append(out / "fig4.png")
     plots.save(fig, str(files[-1]))
     fig, axes = plots.new_figure()
-    mass_marks = {
-        f"m({k})": mass_at_height(loop, v) for k, v in marks.items() if v is not None
-    }
-    plots.plot_mass_region(region.masses, b.min1, b.min2, b.max, region.windows, mass_marks,
-                           axes[0])
+    mass_marks = {f"m({k})": mass_at_height(loop, v) for k, v in marks.items() if v is not None}
+    plots.plot_mass_region(
+        region.masses, b.min1, b.min2, b.max, region.windows, mass_marks, axes[0]
+    )
     axes[0].set_title("Stability region against the mass of the top (Fig. 5)", fontsize=9)
     files.append(out / "fig5.png")
     plots.save(fig, str(files[-1]))
     files.append(out / "fig4_fig5.csv")
-    _write_csv(files[-1],
-               ["height_R", "mass_m0", "spin_min1", "spin_min2", "spin_max",
-                "window1_low", "window1_high", "window2_low", "window2_high"],
-               [region.heights, region.masses, b.min1, b.min2, b.max,
-                region.windows[:, 0, 0], region.windows[:, 0, 1],
-                region.windows[:, 1, 0], region.windows[:, 1, 1]])
+    _write_csv(
+        files[-1],
+        [
+            "height_R",
+            "mass_m0",
+            "spin_min1",
+            "spin_min2",
+            "spin_max",
+            "window1_low",
+            "window1_high",
+            "window2_low",
+            "window2_high",
+        ],
+        [
+            region.heights,
+            region.masses,
+            b.min1,
+            b.min2,
+            b.max,
+            region.windows[:, 0, 0],
+            region.windows[:, 0, 1],
+            region.windows[:, 1, 0],
+            region.windows[:, 1, 1],
+        ],
+    )
     return PaperReport(rows=rows, files=files)
 
 

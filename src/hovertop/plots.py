@@ -7,18 +7,19 @@ sqrt(g/R), heights in R, masses in m0 = mu H0/(g R).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import matplotlib
 
 matplotlib.use("Agg")  # headless: figures are written to files
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from hovertop._validation import FloatArray  # noqa: E402
+from hovertop._validation import FloatArray
 
 __all__ = [
     "ModeCurves",
@@ -50,9 +51,9 @@ class ModeCurves:
     windows: tuple[tuple[float, float], ...]
 
 
-def new_figure(ncols: int = 1, nrows: int = 1, size: tuple[float, float] = (6.4, 4.8)) -> tuple[
-    Figure, np.ndarray
-]:
+def new_figure(
+    ncols: int = 1, nrows: int = 1, size: tuple[float, float] = (6.4, 4.8)
+) -> tuple[Figure, np.ndarray]:
     """A figure with a grid of Axes (returned as a flat array)."""
     fig, axes = plt.subplots(nrows, ncols, figsize=size, squeeze=False, layout="constrained")
     return fig, axes.ravel()
@@ -100,7 +101,7 @@ def plot_stability_region(
     min2: FloatArray,
     maximum: FloatArray,
     windows: FloatArray,
-    critical: dict[str, float | None],
+    critical: Mapping[str, float | None],
     ax: Axes | None = None,
     *,
     xlabel: str = r"hover height $h$ [$R$]",
@@ -124,18 +125,30 @@ def plot_stability_region(
     for k in range(windows.shape[1]):
         lo, hi = windows[:, k, 0], windows[:, k, 1]
         ok = ~np.isnan(lo)
-        ax.fill_between(heights, np.where(ok, lo, np.nan), np.where(ok, hi, np.nan),
-                        color="tab:green", alpha=0.25, lw=0,
-                        label="stable" if k == 0 else None)
+        ax.fill_between(
+            heights,
+            np.where(ok, lo, np.nan),
+            np.where(ok, hi, np.nan),
+            color="tab:green",
+            alpha=0.25,
+            lw=0,
+            label="stable" if k == 0 else None,
+        )
     ax.plot(heights, min1, "-", color="tab:blue", label=r"$\Omega_{s,\min 1}$")
     ax.plot(heights, min2, "-", color="tab:orange", label=r"$\Omega_{s,\min 2}$")
     ax.plot(heights, maximum, "-", color="tab:red", label=r"$\Omega_{s,\max}$")
     for i, (name, x) in enumerate(critical.items()):
         if x is not None:
             ax.axvline(x, color="0.5", lw=0.7, ls="--")
-            ax.annotate(_math_label(name), (x, 0.02 + 0.08 * (i % 2)),
-                        xycoords=("data", "axes fraction"), rotation=90, fontsize=8,
-                        ha="right", va="bottom")
+            ax.annotate(
+                _math_label(name),
+                (x, 0.02 + 0.08 * (i % 2)),
+                xycoords=("data", "axes fraction"),
+                rotation=90,
+                fontsize=8,
+                ha="right",
+                va="bottom",
+            )
     ax.set_xlabel(xlabel)
     ax.set_ylabel(SPIN_LABEL)
     ax.set_ylim(0.0, 1.15 * float(np.nanmax(maximum)) if np.any(~np.isnan(maximum)) else 30.0)
@@ -156,12 +169,18 @@ def plot_mass_region(
     min2: FloatArray,
     maximum: FloatArray,
     windows: FloatArray,
-    critical: dict[str, float | None],
+    critical: Mapping[str, float | None],
     ax: Axes | None = None,
 ) -> Axes:
     """Stability region in the (mass, spin) plane (Fig. 5); masses in m0 = mu H0/(g R)."""
     return plot_stability_region(
-        masses, min1, min2, maximum, windows, critical, ax,
+        masses,
+        min1,
+        min2,
+        maximum,
+        windows,
+        critical,
+        ax,
         xlabel=r"mass of the top $m$ [$m_0 = \mu H_0/(gR)$]",
     )
 

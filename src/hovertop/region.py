@@ -77,9 +77,7 @@ def _shape(top: Top) -> tuple[float, float, float]:
     return top.I1 / top.mass, top.I3 / top.mass, top.moment
 
 
-def stability_region(
-    source: AxisymmetricSource, top: Top, heights: ArrayLike
-) -> StabilityRegion:
+def stability_region(source: AxisymmetricSource, top: Top, heights: ArrayLike) -> StabilityRegion:
     """Spin windows of a top of fixed shape at each of ``heights`` (vectorised).
 
     Parameters
@@ -119,9 +117,7 @@ def _first_root(
     return float(brentq(lambda x: float(fn(np.array([x]))[0]), grid[i], grid[i + 1], xtol=xtol))
 
 
-def _bisect_boundary(
-    indicator: Callable[[float], bool], inside: float, outside: float
-) -> float:
+def _bisect_boundary(indicator: Callable[[float], bool], inside: float, outside: float) -> float:
     """Boundary between a point where ``indicator`` holds and one where it does not."""
     for _ in range(_BISECTIONS):
         middle = 0.5 * (inside + outside)

@@ -90,8 +90,9 @@ class LocalFieldTop:
         """Units with R = |B/B'| and B0 = m g R / mu (so that the top's mass is 1 m0)."""
         R = abs(self.field_T / self.gradient_T_per_m)
         B0 = self.mass_kg * self.gravity_m_s2 * R / self.moment_Am2
-        return Scales(length_m=R, field_T=B0, moment_Am2=self.moment_Am2,
-                      gravity_m_s2=self.gravity_m_s2)
+        return Scales(
+            length_m=R, field_T=B0, moment_Am2=self.moment_Am2, gravity_m_s2=self.gravity_m_s2
+        )
 
     @property
     def force_balance_ratio(self) -> float:
@@ -157,11 +158,12 @@ def local_field_report(problem: LocalFieldTop, spin_rad_s: float | None = None) 
     """
     ratio = problem.force_balance_ratio
     if abs(ratio - 1.0) > FORCE_BALANCE_TOLERANCE:
+        lift_N = problem.moment_Am2 * abs(problem.gradient_T_per_m)
+        weight_N = problem.mass_kg * problem.gravity_m_s2
         warnings.warn(
-            f"the magnetic lift mu |dB/dz| = {problem.moment_Am2 * abs(problem.gradient_T_per_m):.5g}"
-            f" N differs from the weight m g = {problem.mass_kg * problem.gravity_m_s2:.5g} N by "
-            f"{100 * (ratio - 1):+.3g} %: the top does not hover at this point (Eq. 8); the "
-            "window is computed for the given field anyway.",
+            f"the magnetic lift mu |dB/dz| = {lift_N:.5g} N differs from the weight "
+            f"m g = {weight_N:.5g} N by {100 * (ratio - 1):+.3g} %: the top does not hover at "
+            "this point (Eq. 8); the window is computed for the given field anyway.",
             ForceBalanceWarning,
             stacklevel=2,
         )
@@ -174,8 +176,9 @@ def local_field_report(problem: LocalFieldTop, spin_rad_s: float | None = None) 
     spin = spin_rad_s
     if spin is None and windows:
         first = windows[0]
-        spin = w0 * (0.5 * (first.lower + first.upper) if math.isfinite(first.upper)
-                     else 2.0 * first.lower)
+        spin = w0 * (
+            0.5 * (first.lower + first.upper) if math.isfinite(first.upper) else 2.0 * first.lower
+        )
     modes: Modes | None = None
     if spin is not None:
         modes = mode_frequencies(top, field, require_real("spin_rad_s", spin, "rad/s") / w0)

@@ -210,9 +210,10 @@ def _real_cubic_roots(c3: FloatArray, c2: FloatArray, c1: FloatArray, c0: FloatA
             r = 2.0 * np.sqrt(-pt / 3.0)
             arg = np.clip(3.0 * qt / (pt * r), -1.0, 1.0)
             theta = np.arccos(arg) / 3.0
-            trig = np.stack(
-                [r * np.cos(theta - 2.0 * np.pi * k / 3.0) for k in range(3)], axis=1
-            ) + shift[three, None]
+            trig = (
+                np.stack([r * np.cos(theta - 2.0 * np.pi * k / 3.0) for k in range(3)], axis=1)
+                + shift[three, None]
+            )
             # The trigonometric roots are accurate to ~eps * max|root| in absolute terms, which
             # ruins the small roots when their sizes differ by many decades (I1 -> 0). Keep the
             # largest root, polish it, and get the other two from Vieta's relations
@@ -346,8 +347,9 @@ def spin_window_kernel(c: SecularCoefficients) -> KernelResult:
     u.sort(axis=1)  # NaN last
     omega = np.sqrt(u)
     spin = spin_of_frequency(
-        SecularCoefficients(A4=A4[:, None], A2=A2[:, None], A0=A0[:, None], B3=B3[:, None],
-                            B1=B1[:, None]),
+        SecularCoefficients(
+            A4=A4[:, None], A2=A2[:, None], A0=A0[:, None], B3=B3[:, None], B1=B1[:, None]
+        ),
         omega,
     )
     f0 = _limit_at_zero(cc)
@@ -437,9 +439,7 @@ def spin_windows(top: Top, field: AxialField) -> tuple[Window, ...]:
     """
     result = spin_window_kernel(secular_coefficients(top, field))
     return tuple(
-        Window(lower=float(lo), upper=float(hi))
-        for lo, hi in result.windows[0]
-        if not np.isnan(lo)
+        Window(lower=float(lo), upper=float(hi)) for lo, hi in result.windows[0] if not np.isnan(lo)
     )
 
 
@@ -528,7 +528,7 @@ def mode_frequencies(top: Top, field: AxialField, spin: float) -> Modes:
     """
     s = require_real("spin", spin, "sqrt(g/R)")
     c = secular_coefficients(top, field)
-    roots = np.roots(c.polynomial(s))
+    roots = np.roots(c.polynomial(s)).astype(np.complex128)
     order = np.argsort(-roots.real, kind="stable")
     roots = roots[order]
     kernel = spin_window_kernel(c)

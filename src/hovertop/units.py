@@ -13,9 +13,12 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from scipy.constants import g as STANDARD_GRAVITY
+from scipy import constants
 
 from hovertop._validation import require_positive
+
+#: Standard gravity g_n, m/s^2 (scipy.constants.g).
+STANDARD_GRAVITY: float = constants.g
 
 __all__ = ["STANDARD_GRAVITY", "Quantity", "Scales", "rad_per_s_to_rpm", "rpm_to_rad_per_s"]
 

@@ -168,9 +168,13 @@ def _azimuth(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     x, y = points[:, 0], points[:, 1]
     rho = np.hypot(x, y)
     on_axis = rho == 0.0
-    safe = np.where(on_axis, 1.0, rho)
-    cos_phi = np.where(on_axis, 1.0, x / safe)
-    sin_phi = np.where(on_axis, 0.0, y / safe)
+    # scale x, y by their larger magnitude first so that subnormal inputs keep full precision
+    big = np.maximum(np.abs(x), np.abs(y))
+    safe = np.where(on_axis, 1.0, big)
+    xs, ys = x / safe, y / safe
+    norm = np.where(on_axis, 1.0, np.hypot(xs, ys))
+    cos_phi = np.where(on_axis, 1.0, xs / norm)
+    sin_phi = np.where(on_axis, 0.0, ys / norm)
     return rho, cos_phi, sin_phi
 
 

@@ -7,7 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hovertop._validation import FloatArray, require_points, require_real
+from hovertop._validation import (
+    FloatArray,
+    require_finite_array,
+    require_points,
+    require_real,
+)
+from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
 
 __all__ = ["PointDipole"]
@@ -48,17 +54,31 @@ class PointDipole:
         eye = np.eye(3)
         # d/dx_j [3 (m.r) x_i / r^5 - m_i / r^3] / (4 pi)
         term = (
-            3.0 * (mvec[None, None, :] * pts[:, :, None] + m_dot_r[:, None, None] * eye)
+            3.0
+            * (mvec[None, None, :] * pts[:, :, None] + m_dot_r[:, None, None] * eye)
             / r2[:, None, None] ** 2.5
-            - 15.0 * m_dot_r[:, None, None] * pts[:, :, None] * pts[:, None, :]
+            - 15.0
+            * m_dot_r[:, None, None]
+            * pts[:, :, None]
+            * pts[:, None, :]
             / r2[:, None, None] ** 3.5
             + 3.0 * mvec[:, None][None] * pts[:, None, :] / r2[:, None, None] ** 2.5
         )
         return term / (4.0 * np.pi)
 
     def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
-        """On-axis ``d^k H_z/dz^k``, ``k = 0..order``: ``H_z = m / (2 pi z^3)``; shape (order+1, n)."""
-        z = np.atleast_1d(np.asarray(heights, dtype=np.float64))
+        """On-axis ``d^k H_z/dz^k``, k = 0..order, of ``H_z = m / (2 pi z^3)``.
+
+        Returns shape (order + 1, n), units of H0/R^k.
+        """
+        z = require_finite_array("heights", heights, "R").ravel()
+        if isinstance(order, bool) or not isinstance(order, int) or order < 0:
+            raise InvalidParameterError(f"order must be an integer >= 0; got {order!r}.")
+        if np.any(z == 0.0):
+            raise InvalidParameterError(
+                "heights must be non-zero (units of R): the dipole field is singular at the "
+                "dipole; got 0.0."
+            )
         out = np.empty((order + 1, z.size))
         coefficient = self.moment / (2.0 * np.pi)
         power = -3.0
