@@ -46,6 +46,8 @@ import dataclasses
 import math
 import re
 import warnings
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pytest
@@ -204,7 +206,10 @@ def hand_windows(p: LocalFieldTop, n: int = 800) -> list[tuple[float, float]]:
     return list(zip(edges[::2], edges[1::2], strict=True))
 
 
-def assert_windows_close(got, expected, rtol: float) -> None:
+Windows = Sequence[tuple[float, float]]
+
+
+def assert_windows_close(got: Windows, expected: Windows, rtol: float) -> None:
     """Same number of windows, each edge within ``rtol`` (0 and inf must match exactly)."""
     assert len(got) == len(expected), (got, expected)
     for (lo, hi), (elo, ehi) in zip(got, expected, strict=True):
@@ -308,7 +313,7 @@ def test_window_does_not_depend_on_internal_units(r_factor: float, b_factor: flo
 lambdas = st.floats(math.log(0.1), math.log(10.0)).map(math.exp)
 
 
-def _scaled_windows(windows, factor: float) -> list[tuple[float, float]]:
+def _scaled_windows(windows: Windows, factor: float) -> list[tuple[float, float]]:
     return [(lo * factor, hi * factor) for lo, hi in windows]
 
 
@@ -558,8 +563,9 @@ def test_bad_input_raises_naming_the_parameter(
     mirrored = {"field_T", "gradient_T_per_m", "curvature_T_per_m2"}
     if name in mirrored and isinstance(value, float) and math.isfinite(value):
         value = sign * value
+    changes: dict[str, Any] = {name: value}
     with pytest.raises(error, match=name) as info:
-        dataclasses.replace(base, **{name: value})
+        dataclasses.replace(base, **changes)
     assert isinstance(info.value, HovertopError)
     assert isinstance(info.value, ValueError)
 

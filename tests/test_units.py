@@ -237,4 +237,4 @@ def test_scales_accept_good_values_and_are_frozen() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         s.length_m = 1.0  # type: ignore[misc]
     with pytest.raises(TypeError):
-        Scales(0.05, 0.02, 0.65)  # type: ignore[misc]
+        Scales(0.05, 0.02, 0.65)  # type: ignore[call-arg]

@@ -13,6 +13,7 @@ import math
 import sys
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
 from hovertop import __version__
@@ -51,6 +52,12 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     def progress(message: str) -> None:
         print(f"[hovertop paper] {message} ...", file=sys.stderr, flush=True)
 
+    try:  # fail before the computation if the output folder cannot be made
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidParameterError(
+            f"--out must be a folder that can be created; got {args.out!r} ({exc.strerror})."
+        ) from None
     report = reproduce(args.out, progress=progress)
     header = ("quantity", "paper", "hovertop", "unit", "rel. diff")
     lines = [
@@ -102,7 +109,18 @@ _SI_FLAGS = (
 
 
 def _flag(name: str) -> str:
-    return "--" + name.replace("_", "-").replace("-T-", "-T-")
+    return "--" + name.replace("_", "-")
+
+
+_SI_UNITS = {
+    "mass_kg": "kg",
+    "moment_Am2": "A m^2",
+    "I1_kgm2": "kg m^2",
+    "I3_kgm2": "kg m^2",
+    "field_T": "T",
+    "gradient_T_per_m": "T/m",
+    "curvature_T_per_m2": "T/m^2",
+}
 
 
 def _cmd_window(args: argparse.Namespace) -> int:
@@ -123,7 +141,7 @@ def _cmd_window(args: argparse.Namespace) -> int:
 
 
 def _window_loop(args: argparse.Namespace) -> int:
-    from hovertop._validation import require_positive
+    from hovertop._validation import require_nonnegative, require_positive, require_real
     from hovertop.equilibrium import equilibrium_mass, vertical_stability_height
     from hovertop.errors import VerticallyUnstableError
     from hovertop.fields.loop import CurrentLoop
@@ -132,12 +150,20 @@ def _window_loop(args: argparse.Namespace) -> int:
 
     if args.height is None:
         raise InvalidParameterError("--height is required (units of R), e.g. --height 0.55.")
-    height = require_positive("height", args.height, "R")
+    height = require_positive("--height", args.height, "R")
+    if args.top_radius is not None:
+        require_positive("--top-radius", args.top_radius, "R")
+    if args.I1 is not None:
+        require_nonnegative("--I1", args.I1, "m0 R^2")
+    if args.I3 is not None:
+        require_positive("--I3", args.I3, "m0 R^2")
+    if args.spin is not None:
+        require_real("--spin", args.spin, "sqrt(g/R)")
     loop = CurrentLoop()
     h_min = vertical_stability_height(loop)
     if height <= h_min:
         raise VerticallyUnstableError(
-            f"height must be > {h_min:.6g} R for vertical stability above the loop (H'' < 0, "
+            f"--height must be > {h_min:.6g} R for vertical stability above the loop (H'' < 0, "
             f"Eq. 11); got {height!r}."
         )
     mass = equilibrium_mass(loop, height)
@@ -194,11 +220,20 @@ def _window_loop(args: argparse.Namespace) -> int:
 
 
 def _window_si(args: argparse.Namespace) -> int:
+    from hovertop._validation import require_nonnegative, require_positive, require_real
     from hovertop.si import LocalFieldTop, local_field_report
     from hovertop.units import rpm_to_rad_per_s
 
+    # validate under the flags' own names before the library sees the values
+    for name in ("mass_kg", "moment_Am2", "I3_kgm2"):
+        require_positive(_flag(name), getattr(args, name), _SI_UNITS[name])
+    require_nonnegative(_flag("I1_kgm2"), args.I1_kgm2, _SI_UNITS["I1_kgm2"])
+    for name in ("field_T", "gradient_T_per_m", "curvature_T_per_m2"):
+        require_real(_flag(name), getattr(args, name), _SI_UNITS[name])
     problem = LocalFieldTop(**{n: getattr(args, n) for n in _SI_FLAGS})
-    spin = rpm_to_rad_per_s(args.spin_rpm) if args.spin_rpm is not None else None
+    spin = None
+    if args.spin_rpm is not None:
+        spin = rpm_to_rad_per_s(require_real("--spin-rpm", args.spin_rpm, "rpm"))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", HovertopWarning)
         report = local_field_report(problem, spin)

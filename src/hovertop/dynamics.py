@@ -1,0 +1,222 @@
+"""The full six-degree-of-freedom model of the hovering top (the paper's Eqs. 3-6).
+
+State vector, shape (13,), dimensionless (g = R = 1, masses in m0, moments of inertia in m0 R^2):
+
+====== ============================================================================
+index  content
+====== ============================================================================
+0:3    position r of the centre of mass, units of R
+3:6    velocity v, units of sqrt(g R)
+6:10   unit quaternion q = (w, x, y, z), scalar first, rotating body to space axes;
+       the symmetry axis is n = R(q) e3 (no coordinate singularity at the hover)
+10:13  angular momentum L about the centre of mass in space axes, units of m0 sqrt(g R^3)
+====== ============================================================================
+
+Equations of motion (Eqs. 5 and 6 written with L instead of Omega_s and n):
+
+.. math::
+    m \\dot v = \\mu \\nabla(n \\cdot H) + m g_{vec}, \\quad \\dot L = \\mu\\, n \\times H,
+    \\quad \\dot q = \\tfrac12 (0, \\omega) \\otimes q,
+    \\quad \\omega = L / I_1 + (1/I_3 - 1/I_1) (L \\cdot n)\\, n,
+
+the last being Euler's equations of a symmetric top (I1, I1, I3) in space axes. Gravity
+g_vec = -g (sin tilt, 0, cos tilt) models a base tilted by ``tilt`` about the y axis.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from hovertop._validation import FloatArray, require_finite_array, require_real
+from hovertop.errors import InvalidParameterError
+from hovertop.fields.base import FieldSource
+from hovertop.top import Top
+
+__all__ = [
+    "STATE_SIZE",
+    "System",
+    "angular_velocity",
+    "axis_of",
+    "energy",
+    "initial_state",
+    "quaternion_from_axis",
+    "rhs",
+    "rotation_matrix",
+    "vertical_angular_momentum",
+]
+
+STATE_SIZE = 13
+R_SLICE, V_SLICE, Q_SLICE, L_SLICE = slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)
+
+
+@dataclass(frozen=True, slots=True)
+class System:
+    """A top in the field of a source, with gravity possibly tilted relative to the base.
+
+    Parameters
+    ----------
+    source : FieldSource
+        Gives ``field`` (units of H0) and ``gradient`` (H0/R) at points (units of R).
+    top : Top
+        Mass (m0), moment (mu), I1 and I3 (m0 R^2); I1 must be > 0 for the full model.
+    tilt_deg : float
+        Tilt of the base relative to the horizontal, degrees (gravity leans towards -x).
+    """
+
+    source: FieldSource
+    top: Top
+    tilt_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.top.I1 <= 0.0:
+            raise InvalidParameterError(
+                "I1 must be > 0 (units of m0 R^2) for the full six-degree-of-freedom model "
+                "(I1 = 0 is the classical-spin limit of the linear theory only); "
+                f"got {self.top.I1!r}."
+            )
+        tilt = require_real("tilt_deg", self.tilt_deg, "deg")
+        if not -90.0 < tilt < 90.0:
+            raise InvalidParameterError(
+                f"tilt_deg must be in (-90, 90) (units of deg); got {tilt!r}."
+            )
+        object.__setattr__(self, "tilt_deg", tilt)
+
+    @property
+    def gravity(self) -> FloatArray:
+        """Gravitational acceleration in base axes, units of g: -(sin tilt, 0, cos tilt)."""
+        t = math.radians(self.tilt_deg)
+        return np.array([-math.sin(t), 0.0, -math.cos(t)])
+
+
+def rotation_matrix(q: ArrayLike) -> FloatArray:
+    """Rotation matrix (3, 3) of a unit quaternion (w, x, y, z), body to space."""
+    w, x, y, z = np.asarray(q, dtype=float)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def axis_of(q: ArrayLike) -> FloatArray:
+    """Symmetry axis n = R(q) e3 of the top, shape (3,)."""
+    w, x, y, z = np.asarray(q, dtype=float)
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+def quaternion_from_axis(axis: ArrayLike) -> FloatArray:
+    """A unit quaternion whose body axis e3 points along ``axis`` (shortest rotation)."""
+    n = require_finite_array("axis", axis)
+    norm = float(np.linalg.norm(n))
+    if n.shape != (3,) or norm == 0.0:
+        raise InvalidParameterError(f"axis must be a non-zero 3-vector; got {axis!r}.")
+    n = n / norm
+    c = float(n[2])  # cos of the angle between e3 and n
+    if c < -1.0 + 1e-15:
+        return np.array([0.0, 1.0, 0.0, 0.0])  # half turn about x
+    w = math.sqrt(0.5 * (1.0 + c))
+    # axis of rotation e3 x n = (-n_y, n_x, 0), scaled by sin(angle/2) / sin(angle)
+    s = 0.5 / w
+    return np.array([w, -n[1] * s, n[0] * s, 0.0])
+
+
+def angular_velocity(L: FloatArray, n: FloatArray, top: Top) -> FloatArray:
+    """omega = L/I1 + (1/I3 - 1/I1)(L.n) n for a symmetric top (space axes)."""
+    return L / top.I1 + (1.0 / top.I3 - 1.0 / top.I1) * float(L @ n) * n
+
+
+def initial_state(
+    top: Top,
+    position: ArrayLike,
+    *,
+    velocity: ArrayLike = (0.0, 0.0, 0.0),
+    axis: ArrayLike = (0.0, 0.0, 1.0),
+    spin: float,
+    transverse_rate: ArrayLike = (0.0, 0.0, 0.0),
+) -> FloatArray:
+    """State vector (13,) of a top at ``position`` spinning at ``spin`` about ``axis``.
+
+    Parameters
+    ----------
+    top : Top
+    position, velocity : array_like, shape (3,)
+        Units of R and sqrt(g R).
+    axis : array_like, shape (3,)
+        Direction of the symmetry axis (normalised here).
+    spin : float
+        Omega_s = omega . n, units of sqrt(g/R) (the paper's spin).
+    transverse_rate : array_like, shape (3,)
+        Angular velocity of the axis itself, dn/dt = w_perp x n (its component along n is
+        dropped), units of sqrt(g/R).
+    """
+    q = quaternion_from_axis(axis)
+    n = axis_of(q)
+    w_perp = require_finite_array("transverse_rate", transverse_rate)
+    w_perp = w_perp - float(w_perp @ n) * n
+    L = top.I3 * require_real("spin", spin, "sqrt(g/R)") * n + top.I1 * w_perp
+    y = np.empty(STATE_SIZE)
+    y[R_SLICE] = require_finite_array("position", position, "R")
+    y[V_SLICE] = require_finite_array("velocity", velocity, "sqrt(gR)")
+    y[Q_SLICE] = q
+    y[L_SLICE] = L
+    return y
+
+
+def _force_torque(system: System, r: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Force (Eq. 3, with gravity) and torque (Eq. 4) on the point dipole at r."""
+    pts = r[np.newaxis, :]
+    H = system.source.field(pts)[0]
+    G = system.source.gradient(pts)[0]  # G[i, j] = dH_i/dx_j
+    mu, m = system.top.moment, system.top.mass
+    force = mu * (n @ G) + m * system.gravity  # F_j = mu n_i dH_i/dx_j - m g
+    torque = mu * np.cross(n, H)
+    return force, torque
+
+
+def rhs(t: float, y: FloatArray, system: System) -> FloatArray:
+    """Time derivative of the state (13,) (Eqs. 5 and 6); signature fits ``solve_ivp``."""
+    r, v, q, L = y[R_SLICE], y[V_SLICE], y[Q_SLICE], y[L_SLICE]
+    q = q / np.linalg.norm(q)
+    n = axis_of(q)
+    force, torque = _force_torque(system, r, n)
+    omega = angular_velocity(L, n, system.top)
+    w, x, yq, z = q
+    ox, oy, oz = omega
+    dq = 0.5 * np.array(  # (0, omega) ⊗ q
+        [
+            -ox * x - oy * yq - oz * z,
+            ox * w + oy * z - oz * yq,
+            -ox * z + oy * w + oz * x,
+            ox * yq - oy * x + oz * w,
+        ]
+    )
+    out = np.empty(STATE_SIZE)
+    out[R_SLICE] = v
+    out[V_SLICE] = force / system.top.mass
+    out[Q_SLICE] = dq
+    out[L_SLICE] = torque
+    return out
+
+
+def energy(y: FloatArray, system: System) -> float:
+    """Total energy: kinetic + rotational - mu n.H - m g_vec.r, units of m0 g R."""
+    r, v, q, L = y[R_SLICE], y[V_SLICE], y[Q_SLICE], y[L_SLICE]
+    n = axis_of(q / np.linalg.norm(q))
+    top = system.top
+    L_n = float(L @ n)
+    rotational = 0.5 * (float(L @ L) - L_n * L_n) / top.I1 + 0.5 * L_n * L_n / top.I3
+    H = system.source.field(r[np.newaxis, :])[0]
+    potential = -top.moment * float(n @ H) - top.mass * float(system.gravity @ r)
+    return 0.5 * top.mass * float(v @ v) + rotational + potential
+
+
+def vertical_angular_momentum(y: FloatArray, system: System) -> float:
+    """J_z = m (r x v)_z + L_z about the base axis (conserved when the tilt is 0)."""
+    r, v, L = y[R_SLICE], y[V_SLICE], y[L_SLICE]
+    return system.top.mass * float(r[0] * v[1] - r[1] * v[0]) + float(L[2])
