@@ -37,7 +37,13 @@ from hovertop.fields.base import FieldSource
 from hovertop.top import Top
 
 __all__ = [
+    "COMPLETED",
+    "ESCAPED",
+    "FELL",
+    "FLIPPED",
     "STATE_SIZE",
+    "STATUS_NAMES",
+    "FlightLimits",
     "System",
     "angular_velocity",
     "axis_of",
@@ -168,11 +174,18 @@ def initial_state(
     return y
 
 
+def field_and_gradient(source: FieldSource, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Field (n, 3) and gradient (n, 3, 3), in one evaluation when the source offers it."""
+    both = getattr(source, "field_and_gradient", None)
+    if callable(both):
+        return both(points)
+    return source.field(points), source.gradient(points)
+
+
 def _force_torque(system: System, r: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Force (Eq. 3, with gravity) and torque (Eq. 4) on the point dipole at r."""
-    pts = r[np.newaxis, :]
-    H = system.source.field(pts)[0]
-    G = system.source.gradient(pts)[0]  # G[i, j] = dH_i/dx_j
+    H, G = field_and_gradient(system.source, r[np.newaxis, :])
+    H, G = H[0], G[0]  # G[i, j] = dH_i/dx_j
     mu, m = system.top.moment, system.top.mass
     force = mu * (n @ G) + m * system.gravity  # F_j = mu n_i dH_i/dx_j - m g
     torque = mu * np.cross(n, H)
@@ -220,3 +233,53 @@ def vertical_angular_momentum(y: FloatArray, system: System) -> float:
     """J_z = m (r x v)_z + L_z about the base axis (conserved when the tilt is 0)."""
     r, v, L = y[R_SLICE], y[V_SLICE], y[L_SLICE]
     return system.top.mass * float(r[0] * v[1] - r[1] * v[0]) + float(L[2])
+
+
+# --------------------------------------------------------------------------------------------
+# How a flight ends (shared by every integrator)
+# --------------------------------------------------------------------------------------------
+
+COMPLETED, FELL, FLIPPED, ESCAPED = 0, 1, 2, 3
+#: Status names by code, as reported by ``simulate`` and the CLI.
+STATUS_NAMES = {COMPLETED: "completed", FELL: "fell", FLIPPED: "flipped", ESCAPED: "escaped"}
+
+
+@dataclass(frozen=True, slots=True)
+class FlightLimits:
+    """Where a flight is stopped, and with which status (lengths in R).
+
+    - fell: the centre dropped below ``floor`` (out of the trap, towards the base plane z = 0);
+    - flipped: the axis passed the horizontal, n_z < ``flip_cos`` (the top turned over);
+    - escaped: the centre left the cylinder rho < ``escape_radius``, z < ``ceiling``.
+
+    Checked in this order: a top that flips and then falls is reported as flipped.
+    """
+
+    floor: float = 0.25
+    ceiling: float = 2.0
+    escape_radius: float = 1.0
+    flip_cos: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("floor", "ceiling", "escape_radius", "flip_cos"):
+            object.__setattr__(self, name, require_real(name, getattr(self, name), "R"))
+        if not self.floor < self.ceiling:
+            raise InvalidParameterError(
+                f"floor must be below ceiling (units of R); got {self.floor!r} and "
+                f"{self.ceiling!r}."
+            )
+        if self.escape_radius <= 0:
+            raise InvalidParameterError(
+                f"escape_radius must be > 0 (units of R); got {self.escape_radius!r}."
+            )
+
+    def classify(self, y: FloatArray) -> int:
+        """Status code of state ``y``: COMPLETED (still flying), FELL, FLIPPED or ESCAPED."""
+        n_z = axis_of(y[Q_SLICE] / np.linalg.norm(y[Q_SLICE]))[2]
+        if n_z < self.flip_cos:
+            return FLIPPED
+        if y[2] < self.floor:
+            return FELL
+        if math.hypot(y[0], y[1]) > self.escape_radius or y[2] > self.ceiling:
+            return ESCAPED
+        return COMPLETED

@@ -127,24 +127,24 @@ def near_axis_field(rho: FloatArray, derivatives: FloatArray) -> CylindricalFiel
     """
     n_terms = derivatives.shape[0]
     half = rho / 2.0
-    zeros = np.zeros_like(rho)
-    H_z, dHz_dz, dHz_drho = zeros.copy(), zeros.copy(), zeros.copy()
-    H_rho_over_rho, dHrho_drho, dHrho_dz = zeros.copy(), zeros.copy(), zeros.copy()
-    k = 0
-    while 2 * k + 1 < n_terms:
-        fact_k = _factorial(k)
-        c_even = (-1.0) ** k / fact_k**2
-        c_odd = (-1.0) ** (k + 1) / (fact_k * _factorial(k + 1))
-        p2k = half ** (2 * k)
-        H_z += c_even * p2k * derivatives[2 * k]
-        dHz_dz += c_even * p2k * derivatives[2 * k + 1]
-        if k >= 1:
-            dHz_drho += c_even * k * half ** (2 * k - 1) * derivatives[2 * k]
-        H_rho_over_rho += 0.5 * c_odd * p2k * derivatives[2 * k + 1]
-        dHrho_drho += 0.5 * c_odd * (2 * k + 1) * p2k * derivatives[2 * k + 1]
-        if 2 * k + 2 < n_terms:
-            dHrho_dz += c_odd * half ** (2 * k + 1) * derivatives[2 * k + 2]
-        k += 1
+    K = n_terms // 2  # number of terms k with H^(2k+1) available
+    k = np.arange(K, dtype=float)
+    fact = _FACTORIALS[: K + 1]
+    c_even = (-1.0) ** k / fact[:K] ** 2  # (-1)^k / (k!)^2
+    c_odd = (-1.0) ** (k + 1) / (fact[:K] * fact[1 : K + 1])  # (-1)^(k+1) / (k! (k+1)!)
+    powers = half[np.newaxis, :] ** np.arange(2 * K + 1)[:, np.newaxis]  # (rho/2)^j, j = 0..2K
+    p2k = powers[0 : 2 * K : 2]  # (rho/2)^(2k)
+    d_even = derivatives[0 : 2 * K : 2]  # H^(2k)
+    d_odd = derivatives[1 : 2 * K + 1 : 2]  # H^(2k+1)
+    H_z = np.einsum("k,kn,kn->n", c_even, p2k, d_even)
+    dHz_dz = np.einsum("k,kn,kn->n", c_even, p2k, d_odd)
+    # d/drho (rho/2)^(2k) = k (rho/2)^(2k-1); the k = 0 term vanishes
+    dHz_drho = np.einsum("k,kn,kn->n", c_even[1:] * k[1:], powers[1 : 2 * K - 1 : 2], d_even[1:])
+    H_rho_over_rho = np.einsum("k,kn,kn->n", 0.5 * c_odd, p2k, d_odd)
+    dHrho_drho = np.einsum("k,kn,kn->n", 0.5 * c_odd * (2 * k + 1), p2k, d_odd)
+    even_next = derivatives[2 : 2 * K + 2 : 2]  # H^(2k+2), may be one shorter than K
+    m = even_next.shape[0]
+    dHrho_dz = np.einsum("k,kn,kn->n", c_odd[:m], powers[1 : 2 * m : 2], even_next)
     return CylindricalField(
         H_rho=H_rho_over_rho * rho,
         H_z=H_z,
@@ -161,6 +161,9 @@ def _factorial(k: int) -> float:
     for i in range(2, k + 1):
         result *= i
     return result
+
+
+_FACTORIALS = np.array([_factorial(k) for k in range(40)])  # 0! .. 39!
 
 
 def _azimuth(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -10,6 +10,7 @@ digits to cancellation, the on-axis series of :func:`~hovertop.fields.base.near_
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,7 +121,13 @@ def loop_cylindrical_field(rho: FloatArray, z: FloatArray) -> CylindricalField:
         )
     }
     if np.any(series):
-        near = near_axis_field(rho[series], loop_axial_derivatives(z[series], _SERIES_ORDER))
+        # terms shrink like x^2k with x = rho/sqrt(1+z^2): take enough for x^(2K) < 1e-17
+        x_max = float(np.max(rho[series] / np.sqrt(1.0 + z[series] ** 2)))
+        k_terms = _SERIES_ORDER // 2 + 1
+        if x_max > 0.0:
+            k_terms = min(k_terms, max(3, math.ceil(-17.0 / (2.0 * math.log10(x_max))) + 1))
+        order = 2 * k_terms - 1
+        near = near_axis_field(rho[series], loop_axial_derivatives(z[series], order))
         for name, array in fields.items():
             array[series] = getattr(near, name)
     far = ~series
@@ -263,6 +270,12 @@ class CurrentLoop:
         """Gradient ``dH_i/dx_j`` at ``points`` (n, 3); shape (n, 3, 3), units of H0/R."""
         pts = require_points("points", points, "R")
         return cartesian_gradient(pts, self._cylindrical(pts))
+
+    def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Field (n, 3) and gradient (n, 3, 3) together, sharing one evaluation."""
+        pts = require_points("points", points, "R")
+        cyl = self._cylindrical(pts)
+        return cartesian_field(pts, cyl), cartesian_gradient(pts, cyl)
 
     @property
     def dipole_moment(self) -> float:
