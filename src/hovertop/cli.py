@@ -140,25 +140,44 @@ def _cmd_window(args: argparse.Namespace) -> int:
     return _window_loop(args)
 
 
-def _window_loop(args: argparse.Namespace) -> int:
-    from hovertop._validation import require_nonnegative, require_positive, require_real
+def _validate_top_flags(args: argparse.Namespace) -> None:
+    from hovertop._validation import require_nonnegative, require_positive
+
+    if args.top_radius is not None:
+        require_positive("--top-radius", args.top_radius, "R")
+        if args.I1 is not None or args.I3 is not None:
+            raise InvalidParameterError("give either --top-radius or --I1 and --I3, not both.")
+    elif args.I1 is not None and args.I3 is not None:
+        require_nonnegative("--I1", args.I1, "m0 R^2")
+        require_positive("--I3", args.I3, "m0 R^2")
+    else:
+        raise InvalidParameterError(
+            "the top needs --top-radius A (a disk, units of R) or both --I1 X and --I3 Y "
+            "(units of m0 R^2)."
+        )
+
+
+def _top_from_flags(args: argparse.Namespace, mass: float) -> Any:
+    """The disk of --top-radius, or a top with --I1/--I3, with the given mass (m0)."""
+    from hovertop.top import Top
+
+    _validate_top_flags(args)
+    if args.top_radius is not None:
+        return Top.disk(mass=mass, radius=args.top_radius)
+    return Top(mass=mass, I1=args.I1, I3=args.I3)
+
+
+def _loop_hover(args: argparse.Namespace) -> tuple[Any, float, Any]:
+    """(loop, height, top) for the loop-mode flags, with the height checked (Eq. 8, 11)."""
+    from hovertop._validation import require_positive
     from hovertop.equilibrium import equilibrium_mass, vertical_stability_height
     from hovertop.errors import VerticallyUnstableError
     from hovertop.fields.loop import CurrentLoop
-    from hovertop.stability import mode_frequencies, spin_windows
-    from hovertop.top import Top
 
     if args.height is None:
         raise InvalidParameterError("--height is required (units of R), e.g. --height 0.55.")
     height = require_positive("--height", args.height, "R")
-    if args.top_radius is not None:
-        require_positive("--top-radius", args.top_radius, "R")
-    if args.I1 is not None:
-        require_nonnegative("--I1", args.I1, "m0 R^2")
-    if args.I3 is not None:
-        require_positive("--I3", args.I3, "m0 R^2")
-    if args.spin is not None:
-        require_real("--spin", args.spin, "sqrt(g/R)")
+    _validate_top_flags(args)
     loop = CurrentLoop()
     h_min = vertical_stability_height(loop)
     if height <= h_min:
@@ -166,18 +185,17 @@ def _window_loop(args: argparse.Namespace) -> int:
             f"--height must be > {h_min:.6g} R for vertical stability above the loop (H'' < 0, "
             f"Eq. 11); got {height!r}."
         )
-    mass = equilibrium_mass(loop, height)
-    if args.top_radius is not None:
-        if args.I1 is not None or args.I3 is not None:
-            raise InvalidParameterError("give either --top-radius or --I1 and --I3, not both.")
-        top = Top.disk(mass=mass, radius=args.top_radius)
-    elif args.I1 is not None and args.I3 is not None:
-        top = Top(mass=mass, I1=args.I1, I3=args.I3)
-    else:
-        raise InvalidParameterError(
-            "the top needs --top-radius A (a disk, units of R) or both --I1 X and --I3 Y "
-            "(units of m0 R^2)."
-        )
+    return loop, height, _top_from_flags(args, equilibrium_mass(loop, height))
+
+
+def _window_loop(args: argparse.Namespace) -> int:
+    from hovertop._validation import require_real
+    from hovertop.stability import mode_frequencies, spin_windows
+
+    if args.spin is not None:
+        require_real("--spin", args.spin, "sqrt(g/R)")
+    loop, height, top = _loop_hover(args)
+    mass = top.mass
     field = loop.axial_field(height)
     windows = spin_windows(top, field)
     pairs = [[w.lower, _finite_or_none(w.upper)] for w in windows]
@@ -274,6 +292,270 @@ def _window_si(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# hovertop simulate
+# --------------------------------------------------------------------------------------------
+
+_PERTURB_KEYS = {
+    "dx": "R",
+    "dy": "R",
+    "dz": "R",
+    "dvx": "sqrt(gR)",
+    "dvy": "sqrt(gR)",
+    "dvz": "sqrt(gR)",
+    "tilt_deg": "deg",
+}
+
+
+def _parse_perturb(text: str) -> dict[str, float]:
+    """'dx=0.01,tilt_deg=0.5' -> {'dx': 0.01, 'tilt_deg': 0.5} (keys of _PERTURB_KEYS)."""
+    from hovertop._validation import require_real
+
+    out = dict.fromkeys(_PERTURB_KEYS, 0.0)
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or key not in _PERTURB_KEYS:
+            raise InvalidParameterError(
+                f"--perturb must be a comma-separated list of key=value with keys "
+                f"{', '.join(_PERTURB_KEYS)}; got {item!r}."
+            )
+        try:
+            number = float(value)
+        except ValueError:
+            number = float("nan")
+        out[key] = require_real(f"--perturb {key}", number, _PERTURB_KEYS[key])
+    return out
+
+
+def _progress_bar(label: str) -> Any:
+    def report(fraction: float) -> None:
+        done = int(30 * fraction)
+        end = "\n" if fraction >= 1.0 else ""
+        print(
+            f"\r[hovertop {label}] [{'#' * done}{'.' * (30 - done)}] {100 * fraction:5.1f} %",
+            end=end,
+            file=sys.stderr,
+            flush=True,
+        )
+
+    return report
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from hovertop._validation import require_positive, require_real
+    from hovertop.dynamics import FlightLimits, System, initial_state
+    from hovertop.linearize import full_equilibrium, linear_modes
+    from hovertop.simulate import dominant_frequencies, simulate
+
+    spin = require_real("--spin", args.spin, "sqrt(g/R)")
+    t_end = require_positive("--t-end", args.t_end, "sqrt(R/g)")
+    tilt = require_real("--tilt-deg", args.tilt_deg, "deg")
+    perturb = _parse_perturb(args.perturb)
+    loop, height, top = _loop_hover(args)
+    system = System(loop, top, tilt)
+    eq = full_equilibrium(system, None if tilt else [0.0, 0.0, height])
+    a = np.radians(perturb["tilt_deg"])
+    axis = np.array([np.sin(a), 0.0, np.cos(a)]) if a else eq.axis
+    if a:  # tilt the equilibrium axis about y
+        c, s_ = np.cos(a), np.sin(a)
+        n = eq.axis
+        axis = np.array([c * n[0] + s_ * n[2], n[1], -s_ * n[0] + c * n[2]])
+    y0 = initial_state(
+        top,
+        eq.position + np.array([perturb["dx"], perturb["dy"], perturb["dz"]]),
+        velocity=[perturb["dvx"], perturb["dvy"], perturb["dvz"]],
+        axis=axis,
+        spin=spin,
+    )
+    progress = None if args.json else _progress_bar("simulate")
+    traj = simulate(
+        system,
+        y0,
+        t_end,
+        method=args.method,
+        limits=FlightLimits(),
+        sample_dt=args.sample_dt,
+        progress=progress,
+        chunks=40,
+    )
+    linear = linear_modes(system, spin, eq)
+    # spectra of the lateral offset and of the axis, as rotating (complex) signals
+    found: list[float] = []
+    if traj.t.size >= 64:
+        lateral = (traj.y[:, 0] - eq.position[0]) + 1j * (traj.y[:, 1] - eq.position[1])
+        axis_xy = traj.axis[:, 0] + 1j * traj.axis[:, 1]
+        vertical = traj.y[:, 2] - eq.position[2]
+        for signal, k in ((lateral, 4), (axis_xy, 4), (vertical, 1)):
+            f, _ = dominant_frequencies(traj.t, signal, k, min_relative=1e-2)
+            found.extend(float(v) for v in f)
+    resolution = 2 * np.pi / max(traj.t[-1], 1e-12)
+    unique: list[float] = []
+    for f in sorted(found, key=abs, reverse=True):
+        if all(abs(abs(f) - abs(u)) > resolution for u in unique):
+            unique.append(f)
+    doc: dict[str, Any] = {
+        "status": traj.status,
+        "t_survived": traj.t_survived,
+        "t_end": t_end,
+        "energy_drift": traj.energy_drift,
+        "jz_drift": traj.jz_drift,
+        "frequencies": unique,
+        "linear_frequencies": [float(f) for f in linear.frequencies],
+        "linear_stable": linear.stable,
+        "linear_growth_rate": linear.growth_rate,
+        "fft_resolution": float(resolution),
+        "method": args.method,
+        "spin": spin,
+        "height": height,
+        "tilt_deg": tilt,
+        "equilibrium": [float(v) for v in eq.position],
+        "units": {"time": "sqrt(R/g)", "frequency": "sqrt(g/R)", "length": "R"},
+    }
+    if args.out:
+        doc["files"] = _write_flight(args.out, traj, doc)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    print(
+        f"Flight above the current loop: h = {height:g} R, spin {spin:g} sqrt(g/R), "
+        f"base tilt {tilt:g} deg, method {args.method}"
+    )
+    print(f"  status: {traj.status} after t = {traj.t_survived:.6g} sqrt(R/g) (of {t_end:g})")
+    print(f"  energy drift {traj.energy_drift:.3e}, J_z drift {traj.jz_drift:.3e} (relative)")
+    print(
+        f"  linear theory: {'stable' if linear.stable else 'unstable'}"
+        f" (largest growth rate {linear.growth_rate:.3g} sqrt(g/R))"
+    )
+    print("  frequencies [sqrt(g/R)]  motion (FFT, signed by sense) | linear (|omega|)")
+    lin = list(linear.frequencies)
+    for i in range(max(len(unique), len(lin))):
+        left = f"{unique[i]:+11.5f}" if i < len(unique) else " " * 11
+        right = f"{lin[i]:.5f}" if i < len(lin) else ""
+        print(f"    {left} | {right}")
+    print(f"  FFT resolution 2 pi / T = {resolution:.3g} sqrt(g/R)")
+    if args.out:
+        print(f"  wrote {', '.join(doc['files'])} to {args.out}")
+    return 0
+
+
+def _write_flight(out_dir: str, traj: Any, doc: dict[str, Any]) -> list[str]:
+    """Trajectory (CSV), summary (JSON) and plots of a flight into ``out_dir``."""
+    import numpy as np
+
+    from hovertop import plots
+    from hovertop.simulate import dominant_frequencies
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidParameterError(
+            f"--out must be a folder that can be created; got {out_dir!r} ({exc.strerror})."
+        ) from None
+    header = "t,x,y,z,vx,vy,vz,qw,qx,qy,qz,Lx,Ly,Lz"
+    np.savetxt(
+        out / "trajectory.csv",
+        np.column_stack([traj.t, traj.y]),
+        delimiter=",",
+        header=header,
+        comments="",
+        fmt="%.12g",
+    )
+    with (out / "summary.json").open("w") as fh:
+        json.dump({k: v for k, v in doc.items() if k != "files"}, fh, indent=2)
+    lateral = traj.y[:, 0] + 1j * traj.y[:, 1]
+    lateral = lateral - lateral.mean()
+    spectrum = None
+    if traj.t.size >= 64:
+        dt = float(np.mean(np.diff(traj.t)))
+        spec = np.abs(np.fft.fftshift(np.fft.fft(lateral * np.hanning(traj.t.size))))
+        freqs = np.fft.fftshift(np.fft.fftfreq(traj.t.size, dt)) * 2 * np.pi
+        spectrum = (freqs, spec)
+        del dominant_frequencies
+    plots.save(
+        plots.plot_flight(traj, spectrum, doc["linear_frequencies"]), str(out / "flight.png")
+    )
+    return ["trajectory.csv", "summary.json", "flight.png"]
+
+
+# --------------------------------------------------------------------------------------------
+# hovertop tilt
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_tilt(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from hovertop._validation import require_real
+    from hovertop.fields.loop import CurrentLoop
+    from hovertop.linearize import closing_tilt, tilt_scan
+    from hovertop.top import Top
+
+    spin = require_real("--spin", args.spin, "sqrt(g/R)")
+    _validate_top_flags(args)
+    try:
+        tilts = [float(t) for t in args.tilts_deg.split(",") if t.strip()]
+    except ValueError:
+        raise InvalidParameterError(
+            f"--tilts-deg must be comma-separated numbers (degrees); got {args.tilts_deg!r}."
+        ) from None
+    for t in tilts:
+        require_real("--tilts-deg", t, "deg")
+    loop = CurrentLoop()
+    if args.top_radius is not None:
+        shape, fixed = Top.disk(mass=1.0, radius=args.top_radius), False
+    else:
+        shape, fixed = Top(mass=1.0, I1=args.I1, I3=args.I3), True
+
+    def report(i: int, n: int, row: Any) -> None:
+        if not args.json:
+            print(
+                f"[hovertop tilt] {i}/{n}: tilt {row.tilt_deg:g} deg done",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    rows = tilt_scan(loop, shape, spin, tilts, fixed_inertia=fixed, progress=report)
+    if not args.json:
+        print("[hovertop tilt] searching the closing tilt ...", file=sys.stderr, flush=True)
+    closing = closing_tilt(loop, shape, spin, fixed_inertia=fixed)
+    doc = {
+        "spin": spin,
+        "rows": [
+            {
+                "tilt_deg": r.tilt_deg,
+                "mass_min": None if np.isnan(r.mass_min) else r.mass_min,
+                "mass_max": None if np.isnan(r.mass_max) else r.mass_max,
+                "tolerance_percent": r.tolerance_percent,
+            }
+            for r in rows
+        ],
+        "closing_tilt_deg": closing,
+        "units": {"mass": "m0", "tilt": "deg", "spin": "sqrt(g/R)"},
+        "inertia": "fixed" if fixed else "scaled with the mass (disk shape kept)",
+    }
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    print(
+        f"Mass window against base tilt, current loop, spin {spin:g} sqrt(g/R) "
+        "(full-model linearisation)"
+    )
+    print("  tilt [deg] | mass_min [m0] | mass_max [m0] | tolerance [%]")
+    for r in rows:
+        lo = "—" if np.isnan(r.mass_min) else f"{r.mass_min:.6f}"
+        hi = "—" if np.isnan(r.mass_max) else f"{r.mass_max:.6f}"
+        print(f"  {r.tilt_deg:10.4g} | {lo:>13} | {hi:>13} | {r.tolerance_percent:.3f}")
+    if closing is None:
+        print("  the window stays open up to the largest tilt searched")
+    else:
+        print(f"  the mass window closes at a tilt of {closing:.3f} deg")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -324,6 +606,62 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--spin-rpm", type=float, help="SI mode: spin for the mode frequencies, rpm")
     w.add_argument("--json", action="store_true", help="print JSON instead of text")
     w.set_defaults(func=_cmd_window)
+
+    sim = sub.add_parser(
+        "simulate",
+        help="nonlinear 6-DOF flight above the loop, with the linear modes next to it",
+        description=(
+            "Integrate the full equations of motion (dimensionless, g = R = 1) from the hover "
+            "point at --height, perturbed by --perturb, and compare the motion's frequencies "
+            "with the linearised model."
+        ),
+    )
+    sim.add_argument("--height", type=float, help="hover height above the loop, units of R")
+    sim.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
+    sim.add_argument("--I1", type=float, help="transverse moment of inertia, units of m0 R^2")
+    sim.add_argument("--I3", type=float, help="axial moment of inertia, units of m0 R^2")
+    sim.add_argument("--spin", type=float, required=True, help="spin Omega_s, sqrt(g/R)")
+    sim.add_argument("--tilt-deg", type=float, default=0.0, help="base tilt, degrees")
+    sim.add_argument(
+        "--perturb",
+        default="dx=0.01",
+        help="initial offsets: dx,dy,dz (R), dvx,dvy,dvz (sqrt(gR)), tilt_deg "
+        "(axis), e.g. 'dx=0.01,tilt_deg=0.5'; default %(default)s",
+    )
+    sim.add_argument(
+        "--t-end", type=float, default=200.0, help="flight length, sqrt(R/g); default %(default)s"
+    )
+    sim.add_argument(
+        "--method",
+        choices=("fast", "reference"),
+        default="fast",
+        help="compiled symplectic splitting or scipy DOP853; default %(default)s",
+    )
+    sim.add_argument(
+        "--sample-dt",
+        type=float,
+        default=0.05,
+        help="sampling interval of the stored trajectory, sqrt(R/g)",
+    )
+    sim.add_argument("--out", metavar="DIR", help="write trajectory.csv, summary.json, flight.png")
+    sim.add_argument("--json", action="store_true", help="print JSON instead of text")
+    sim.set_defaults(func=_cmd_simulate)
+
+    tl = sub.add_parser(
+        "tilt",
+        help="mass window against the tilt of the base (full-model linearisation)",
+    )
+    tl.add_argument("--spin", type=float, required=True, help="spin Omega_s, sqrt(g/R)")
+    tl.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
+    tl.add_argument("--I1", type=float, help="transverse moment of inertia, m0 R^2 (kept fixed)")
+    tl.add_argument("--I3", type=float, help="axial moment of inertia, m0 R^2 (kept fixed)")
+    tl.add_argument(
+        "--tilts-deg",
+        default="0,0.1,0.2,0.3,0.4,0.5",
+        help="comma-separated tilts, degrees; default %(default)s",
+    )
+    tl.add_argument("--json", action="store_true", help="print JSON instead of text")
+    tl.set_defaults(func=_cmd_tilt)
     return parser
 
 

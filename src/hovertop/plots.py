@@ -7,7 +7,7 @@ sqrt(g/R), heights in R, masses in m0 = mu H0/(g R).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import matplotlib
@@ -189,3 +189,61 @@ def save(fig: Figure, path: str) -> None:
     """Write ``fig`` to ``path`` (PNG, 150 dpi) and close it."""
     fig.savefig(path, dpi=150)
     plt.close(fig)
+
+
+def plot_flight(
+    trajectory: object,
+    spectrum: tuple[FloatArray, FloatArray] | None = None,
+    linear_frequencies: Sequence[float] = (),
+) -> Figure:
+    """Five panels of a flight: height, radial offset and axis tilt against time, the xy trace,
+    and the spectrum of the lateral motion with the linear mode frequencies marked.
+
+    ``trajectory`` is a :class:`hovertop.simulate.Trajectory` (times in sqrt(R/g), lengths in R);
+    ``spectrum`` is (angular frequency in sqrt(g/R), |FFT|) of x + i y.
+    """
+    traj = trajectory
+    t = traj.t  # type: ignore[attr-defined]
+    fig, axes = new_figure(ncols=3, nrows=2, size=(13.0, 7.0))
+    ax = axes[0]
+    ax.plot(t, traj.y[:, 2], lw=0.8)  # type: ignore[attr-defined]
+    ax.set_xlabel(r"time [$\sqrt{R/g}$]")
+    ax.set_ylabel(r"height $z$ [$R$]")
+    ax = axes[1]
+    ax.plot(t, traj.radial_offset, lw=0.8)  # type: ignore[attr-defined]
+    ax.set_xlabel(r"time [$\sqrt{R/g}$]")
+    ax.set_ylabel(r"radial offset $\rho$ [$R$]")
+    ax = axes[2]
+    ax.plot(t, traj.axis_tilt_deg, lw=0.8)  # type: ignore[attr-defined]
+    ax.set_xlabel(r"time [$\sqrt{R/g}$]")
+    ax.set_ylabel("axis tilt from vertical [deg]")
+    ax = axes[3]
+    ax.plot(traj.y[:, 0], traj.y[:, 1], lw=0.5)  # type: ignore[attr-defined]
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(r"$x$ [$R$]")
+    ax.set_ylabel(r"$y$ [$R$]")
+    ax.set_title("trace of the centre of mass", fontsize=9)
+    ax = axes[4]
+    if spectrum is not None:
+        freqs, mag = spectrum
+        ax.semilogy(freqs, mag + 1e-300, lw=0.7, label=r"|FFT of $x + iy$|")
+        for i, f in enumerate(linear_frequencies):
+            for sign in (1, -1):
+                ax.axvline(
+                    sign * f,
+                    color="tab:red",
+                    lw=0.6,
+                    ls=":",
+                    label="linear |ω|" if i == 0 and sign == 1 else None,
+                )
+        top = max(abs(float(f)) for f in linear_frequencies) if linear_frequencies else 5.0
+        ax.set_xlim(-1.2 * top, 1.2 * top)
+        ax.legend(fontsize=8)
+    ax.set_xlabel(r"angular frequency $\omega$ [$\sqrt{g/R}$]")
+    ax.set_ylabel("spectral amplitude")
+    axes[5].axis("off")
+    status = getattr(traj, "status", "")
+    fig.suptitle(
+        f"flight: {status} at t = {getattr(traj, 't_survived', float('nan')):.4g}", fontsize=10
+    )
+    return fig

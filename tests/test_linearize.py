@@ -1,0 +1,109 @@
+"""Numerical linearisation of the full model (hovertop.linearize).
+
+Independent references: the paper's secular quartic (Eq. 16) and vertical mode (Eq. 11) for
+the axisymmetric loop, which the finite-difference Jacobian of the full equations must
+reproduce; the analytic spin windows; the adiabatic stiffness (Eq. 1) for the linear response
+of the equilibrium to a small tilt; the Hamiltonian pairing of eigenvalues.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hovertop import CurrentLoop, Top, equilibrium_mass, mode_frequencies, spin_windows
+from hovertop.adiabatic import adiabatic_stiffness
+from hovertop.dynamics import System
+from hovertop.linearize import (
+    full_equilibrium,
+    linear_modes,
+    mass_window_at_spin,
+    numerical_spin_windows,
+    tilt_scan,
+)
+from hovertop.region import stability_region
+
+LOOP = CurrentLoop()
+SHAPE = Top.disk(mass=1.0, radius=0.25)
+MODE_RTOL = 1e-6  # the issue's target; the Richardson FD Jacobian is good to ~1e-10
+EDGE_RTOL = 1e-6  # same target for the window edges (bisection to 1e-10)
+
+
+def disk_system(h: float, a: float = 0.25, tilt: float = 0.0) -> System:
+    return System(LOOP, Top.disk(mass=equilibrium_mass(LOOP, h), radius=a), tilt)
+
+
+@settings(max_examples=15, deadline=None)
+@given(h=st.floats(0.505, 0.65), a=st.floats(0.15, 0.35), frac=st.floats(0.05, 0.95))
+def test_modes_reproduce_the_quartic(h: float, a: float, frac: float):
+    system = disk_system(h, a)
+    (w,) = spin_windows(system.top, LOOP.axial_field(h)) or (None,)
+    if w is None:
+        return
+    spin = w.lower + frac * w.width
+    numeric = linear_modes(system, spin)
+    assert numeric.stable
+    quartic = np.abs(mode_frequencies(system.top, LOOP.axial_field(h), spin).frequencies.real)
+    vertical = math.sqrt(-LOOP.axial_field(h).d2H * system.top.moment / system.top.mass)
+    expected = np.sort(np.append(quartic, vertical))[::-1]
+    np.testing.assert_allclose(numeric.frequencies, expected, rtol=MODE_RTOL)
+
+
+@pytest.mark.parametrize("h", [0.55, 0.64])
+def test_windows_reproduce_the_analytic_edges(h: float):
+    system = disk_system(h)
+    (analytic,) = spin_windows(system.top, LOOP.axial_field(h))
+    (numeric,) = numerical_spin_windows(system, spin_max=30.0, n_scan=61)
+    assert numeric.lower == pytest.approx(analytic.lower, rel=EDGE_RTOL)
+    assert numeric.upper == pytest.approx(analytic.upper, rel=EDGE_RTOL)
+
+
+def test_eigenvalues_pair_up_hamiltonian():
+    """A Hamiltonian linearisation has eigenvalues in +-lambda pairs (stable or not)."""
+    system = disk_system(0.56, tilt=0.2)
+    for spin in (4.0, 12.0, 25.0):
+        lam = linear_modes(system, spin).eigenvalues
+        scale = np.max(np.abs(lam))
+        for value in lam:
+            assert np.min(np.abs(lam + value)) < 1e-7 * scale
+
+
+def test_untilted_equilibrium_is_on_the_axis():
+    eq = full_equilibrium(disk_system(0.58))
+    np.testing.assert_allclose(eq.position, [0.0, 0.0, 0.58], atol=1e-12)
+    np.testing.assert_allclose(eq.axis, [0.0, 0.0, 1.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("h", [0.53, 0.57])
+def test_small_tilt_displacement_is_the_adiabatic_linear_response(h: float):
+    """x / tilt -> -m g / k_lateral as the tilt -> 0 (balance of Eq. 1's force and gravity)."""
+    system0 = disk_system(h)
+    k = adiabatic_stiffness(system0.top, LOOP.axial_field(h)).lateral
+    tilt = 1e-3  # degrees: the nonlinear correction is ~(x/R)^2 ~ 1e-8
+    eq = full_equilibrium(disk_system(h, tilt=tilt))
+    expected = -system0.top.mass * math.sin(math.radians(tilt)) / k
+    assert eq.position[0] == pytest.approx(expected, rel=1e-4)
+    assert eq.residual < 1e-11
+    # the axis follows the local field: antiparallel to H at the new point
+    H = LOOP.field(eq.position[np.newaxis, :])[0]
+    np.testing.assert_allclose(eq.axis, -H / np.linalg.norm(H), atol=1e-12)
+
+
+def test_untilted_mass_window_matches_the_linear_theory():
+    """At tilt 0 the masses stable at spin 12 are those whose height has 12 in its window."""
+    row = mass_window_at_spin(LOOP, SHAPE, 12.0, 0.0, n_scan=16, rtol=1e-9)
+    heights = np.linspace(0.5 + 1e-9, 0.66, 40001)
+    region = stability_region(LOOP, SHAPE, heights)
+    inside = (region.windows[:, 0, 0] < 12.0) & (region.windows[:, 0, 1] > 12.0)
+    assert row.mass_min == pytest.approx(region.masses[inside].min(), rel=1e-5)
+    assert row.mass_max == pytest.approx(region.masses[inside].max(), rel=1e-5)
+
+
+def test_tilt_shrinks_the_mass_window():
+    rows = tilt_scan(LOOP, SHAPE, 12.0, [0.0, 0.15, 0.3])
+    tolerances = [r.tolerance_percent for r in rows]
+    assert tolerances[0] > tolerances[1] > tolerances[2] > 0.0
