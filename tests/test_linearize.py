@@ -107,3 +107,14 @@ def test_tilt_shrinks_the_mass_window():
     rows = tilt_scan(LOOP, SHAPE, 12.0, [0.0, 0.15, 0.3])
     tolerances = [r.tolerance_percent for r in rows]
     assert tolerances[0] > tolerances[1] > tolerances[2] > 0.0
+
+
+def test_window_closes_between_07_and_08_degrees():
+    """The paper's disk top: open at 0.7 deg, closed at 0.8 deg (closing tilt 0.759 deg)."""
+    bracket = (0.85, 0.8587)
+    open_row = mass_window_at_spin(LOOP, SHAPE, 12.0, 0.7, mass_range=bracket, n_scan=24, rtol=1e-7)
+    closed_row = mass_window_at_spin(
+        LOOP, SHAPE, 12.0, 0.8, mass_range=bracket, n_scan=24, rtol=1e-7
+    )
+    assert open_row.tolerance_percent > 0.0
+    assert np.isnan(closed_row.mass_min)

@@ -36,7 +36,9 @@ PRINTED = {
 
 @pytest.fixture(scope="module")
 def rows() -> dict[str, PaperRow]:
-    return {r.quantity: r for r in paper_rows()}
+    return {
+        r.quantity: r for r in paper_rows(with_tilt=False)
+    }  # the tilt row: test_cli, test_linearize
 
 
 @pytest.mark.parametrize(("quantity", "printed"), sorted(PRINTED.items()))

@@ -469,6 +469,7 @@ def closing_tilt(
     tilt_max: float = 5.0,
     atol: float = 1e-3,
     fixed_inertia: bool = False,
+    n_scan: int = 24,
 ) -> float | None:
     """Smallest tilt (degrees) at which no mass hovers stably at ``spin``; None up to tilt_max.
 

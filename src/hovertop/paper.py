@@ -21,6 +21,7 @@ from hovertop.adiabatic import lateral_stability_limit
 from hovertop.equilibrium import equilibrium_mass
 from hovertop.fields.base import AxialField
 from hovertop.fields.loop import CurrentLoop
+from hovertop.linearize import closing_tilt
 from hovertop.plots import ModeCurves
 from hovertop.region import (
     CriticalHeights,
@@ -61,6 +62,9 @@ LEVITRON_HEIGHT_M = 0.03
 #: The mass window as the paper prints it (Sec. 3), units of m0.
 PAPER_MASS_MIN, PAPER_MASS_MAX = 0.803, 0.859
 LEVITRON_SPIN_HZ = 25.0
+#: Spin at which the tilt that closes the mass window is computed (inside every window of the
+#: stable region below h_c2), sqrt(g/R).
+TILT_SPIN = 12.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,8 +121,11 @@ def _levitron_estimates(loop: CurrentLoop) -> dict[str, float]:
     }
 
 
-def paper_rows(loop: CurrentLoop | None = None) -> list[PaperRow]:
-    """Every number the paper quotes, computed by hovertop, as rows of a table."""
+def paper_rows(loop: CurrentLoop | None = None, *, with_tilt: bool = True) -> list[PaperRow]:
+    """Every number the paper quotes, computed by hovertop, as rows of a table.
+
+    ``with_tilt=False`` skips the tilted-base row (about half a minute of linearisations).
+    """
     loop = loop or CurrentLoop()
     h = FIG2_HEIGHT
     top = paper_top(h, loop)
@@ -129,6 +136,11 @@ def paper_rows(loop: CurrentLoop | None = None) -> list[PaperRow]:
     masses = mass_window(loop, shape)
     ratio_c, _ = _spin_ratio_coefficient(loop, h)
     lev = _levitron_estimates(loop)
+    closing = (
+        closing_tilt(loop, shape, TILT_SPIN, tilt_step=0.1, atol=1e-3, n_scan=16)
+        if with_tilt
+        else None
+    )
     a_txt = f"a = {PAPER_TOP_RADIUS:g} R"
     return [
         PaperRow(
@@ -227,10 +239,12 @@ def paper_rows(loop: CurrentLoop | None = None) -> list[PaperRow]:
         PaperRow(
             "tilt_closing_deg",
             0.45,
-            None,
+            closing,
             "deg",
-            "base tilt at which the mass tolerance closes (Sec. 3)",
-            "needs the full 6-DOF linearisation (not in this release)",
+            f"base tilt at which the mass window closes, spin {TILT_SPIN:g} sqrt(g/R), "
+            "full-model linearisation (Sec. 3)",
+            "the paper gives no parameters; the window closes where the tilted equilibrium "
+            "is lost (a fold of the statics), which the spin does not move",
         ),
     ]
 
@@ -304,7 +318,7 @@ def reproduce(
     """
     say = progress or (lambda _msg: None)
     loop = CurrentLoop()
-    say("computing the paper's numbers")
+    say("computing the paper's numbers (the tilted-base row takes about half a minute)")
     rows = paper_rows(loop)
     files: list[Path] = []
     if out_dir is None:
