@@ -387,14 +387,26 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         lateral = (traj.y[:, 0] - eq.position[0]) + 1j * (traj.y[:, 1] - eq.position[1])
         axis_xy = traj.axis[:, 0] + 1j * traj.axis[:, 1]
         vertical = traj.y[:, 2] - eq.position[2]
-        for signal, k in ((lateral, 4), (axis_xy, 4), (vertical, 1)):
-            f, _ = dominant_frequencies(traj.t, signal, k, min_relative=1e-2)
-            found.extend(float(v) for v in f)
+        for signal, k in ((lateral, 4), (axis_xy, 4), (vertical, 3)):
+            peaks, _ = dominant_frequencies(traj.t, signal, k, min_relative=1e-2)
+            found.extend(float(v) for v in peaks)
     resolution = 2 * np.pi / max(traj.t[-1], 1e-12)
     unique: list[float] = []
-    for f in sorted(found, key=abs, reverse=True):
-        if all(abs(abs(f) - abs(u)) > resolution for u in unique):
-            unique.append(f)
+    for freq in sorted(found, key=abs, reverse=True):
+        if all(abs(abs(freq) - abs(u)) > resolution for u in unique):
+            unique.append(freq)
+    # pair each linear frequency with the nearest spectral line (within 2 % or 3 bins)
+    matches: list[dict[str, float | None]] = []
+    for lin_f in linear.frequencies:
+        best = min(unique, key=lambda u: abs(abs(u) - lin_f), default=None)
+        ok = best is not None and abs(abs(best) - lin_f) <= max(0.02 * lin_f, 3 * resolution)
+        matches.append(
+            {
+                "linear": float(lin_f),
+                "motion": float(best) if ok and best is not None else None,
+                "rel_diff": float((abs(best) - lin_f) / lin_f) if ok and best is not None else None,
+            }
+        )
     doc: dict[str, Any] = {
         "status": traj.status,
         "t_survived": traj.t_survived,
@@ -403,6 +415,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "jz_drift": traj.jz_drift,
         "frequencies": unique,
         "linear_frequencies": [float(f) for f in linear.frequencies],
+        "matched_frequencies": matches,
         "linear_stable": linear.stable,
         "linear_growth_rate": linear.growth_rate,
         "fft_resolution": float(resolution),
@@ -428,12 +441,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"  linear theory: {'stable' if linear.stable else 'unstable'}"
         f" (largest growth rate {linear.growth_rate:.3g} sqrt(g/R))"
     )
-    print("  frequencies [sqrt(g/R)]  motion (FFT, signed by sense) | linear (|omega|)")
-    lin = list(linear.frequencies)
-    for i in range(max(len(unique), len(lin))):
-        left = f"{unique[i]:+11.5f}" if i < len(unique) else " " * 11
-        right = f"{lin[i]:.5f}" if i < len(lin) else ""
-        print(f"    {left} | {right}")
+    print("  frequencies [sqrt(g/R)]: linear |omega| | motion (FFT, signed by sense) | rel. diff")
+    for m in matches:
+        motion = "not excited" if m["motion"] is None else f"{m['motion']:+.6f}"
+        diff = "" if m["rel_diff"] is None else f"{100 * m['rel_diff']:+.3f} %"
+        print(f"    {m['linear']:10.6f} | {motion:>12} | {diff}")
+    others = [u for u in unique if all(m["motion"] != u for m in matches)]
+    if others:
+        print(
+            "  other spectral lines (combination tones of the nonlinear motion): "
+            + ", ".join(f"{u:+.5f}" for u in others)
+        )
     print(f"  FFT resolution 2 pi / T = {resolution:.3g} sqrt(g/R)")
     if args.out:
         print(f"  wrote {', '.join(doc['files'])} to {args.out}")

@@ -108,12 +108,17 @@ def _event(limits: FlightLimits, kind: int) -> Callable[[float, FloatArray, Syst
     return fn
 
 
-def _invariant_drifts(system: System, y: FloatArray) -> tuple[float, float]:
+def _invariants(system: System, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Energy and J_z at each state (the reference path's samples)."""
     e = np.array([energy(row, system) for row in y])
     jz = np.array([vertical_angular_momentum(row, system) for row in y])
-    e_drift = float(np.max(np.abs(e - e[0])) / max(abs(e[0]), 1e-300))
-    jz_drift = float(np.max(np.abs(jz - jz[0])) / max(abs(jz[0]), 1e-300))
-    return e_drift, jz_drift
+    return e, jz
+
+
+def _relative_drift(values: FloatArray) -> float:
+    """max |v - v0| / |v0| (absolute when v0 = 0)."""
+    scale = abs(float(values[0]))
+    return float(np.max(np.abs(values - values[0])) / (scale if scale > 0 else 1.0))
 
 
 def simulate(
@@ -168,6 +173,9 @@ def simulate(
     edges = np.linspace(0.0, T, n_chunks + 1)
     times: list[FloatArray] = [np.array([0.0])]
     states: list[FloatArray] = [y_start[np.newaxis, :]]
+    e0, jz0 = _invariants(system, y_start[np.newaxis, :])
+    energies: list[FloatArray] = [e0]
+    momenta: list[FloatArray] = [jz0]
     status = COMPLETED
     t_now = 0.0
     y_now = y_start
@@ -176,28 +184,28 @@ def simulate(
             t_seg, y_seg, status, t_now = _reference_segment(
                 system, y_now, a, b, lim, sample_dt, rtol, atol
             )
+            e_seg, jz_seg = _invariants(system, y_seg)
         else:
-            t_seg, y_seg, status, t_now = _fast_segment(
+            t_seg, y_seg, e_seg, jz_seg, status, t_now = _fast_segment(
                 system, y_now, a, b, lim, sample_dt, dt, order
             )
         if t_seg.size:
             times.append(t_seg)
             states.append(y_seg)
+            energies.append(e_seg)
+            momenta.append(jz_seg)
             y_now = y_seg[-1]
         if progress is not None:
             progress(float(t_now / T))
         if status != COMPLETED:
             break
-    t_all = np.concatenate(times)
-    y_all = np.concatenate(states)
-    e_drift, jz_drift = _invariant_drifts(system, y_all)
     return Trajectory(
-        t=t_all,
-        y=y_all,
+        t=np.concatenate(times),
+        y=np.concatenate(states),
         status=STATUS_NAMES[status],
         t_survived=float(t_now if status != COMPLETED else T),
-        energy_drift=e_drift,
-        jz_drift=jz_drift,
+        energy_drift=_relative_drift(np.concatenate(energies)),
+        jz_drift=_relative_drift(np.concatenate(momenta)),
         method=method,
     )
 
@@ -249,13 +257,20 @@ def _fast_segment(
     sample_dt: float,
     dt: float | None,
     order: int,
-) -> tuple[FloatArray, FloatArray, int, float]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, int, float]:
     from hovertop.fastpath import fly
 
     flight = fly(system, y0, t1 - t0, dt=dt, order=order, sample_dt=sample_dt, limits=limits)
     t = flight.t + t0
     keep = t > t0
-    return t[keep], flight.y[keep], int(flight.status), float(t0 + flight.t_final)
+    return (
+        t[keep],
+        flight.y[keep],
+        flight.energy[keep],
+        flight.jz[keep],
+        int(flight.status),
+        float(t0 + flight.t_final),
+    )
 
 
 def dominant_frequencies(

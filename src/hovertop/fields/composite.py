@@ -442,3 +442,55 @@ class Tilted:
         self._require(False, "gradient")
         pts = require_points("points", points, "R")
         return self._rotate_gradient(self.source.gradient(self._local(pts)))
+
+
+# --------------------------------------------------------------------------------------------
+# Shared implementation of the SI methods
+# --------------------------------------------------------------------------------------------
+
+
+class _SIMethods:
+    """``field_si``/``gradient_si``/``in_paper_units`` from ``_evaluate`` (mixin, no state)."""
+
+    __slots__ = ()
+
+    def _evaluate(
+        self, pts: FloatArray, want_field: bool, want_gradient: bool
+    ) -> tuple[FloatArray, FloatArray]:
+        raise NotImplementedError
+
+    def field_si(self, points_m: ArrayLike) -> FloatArray:
+        """Flux density B at ``points_m``.
+
+        Parameters
+        ----------
+        points_m : array_like, shape (n, 3) or (3,)
+            Cartesian points, m.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            B, T.
+        """
+        pts = require_points("points_m", points_m, "m")
+        return self._evaluate(pts, True, False)[0]
+
+    def gradient_si(self, points_m: ArrayLike) -> FloatArray:
+        """Gradient ``G[k, i, j] = dB_i/dx_j`` at ``points_m`` (shape (n, 3), m).
+
+        Returns
+        -------
+        ndarray, shape (n, 3, 3)
+            T/m (closed form).
+        """
+        pts = require_points("points_m", points_m, "m")
+        return self._evaluate(pts, False, True)[1]
+
+    def field_and_gradient_si(self, points_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """B (shape (n, 3), T) and ``dB_i/dx_j`` (shape (n, 3, 3), T/m) in one kernel pass."""
+        pts = require_points("points_m", points_m, "m")
+        return self._evaluate(pts, True, True)
+
+    def in_paper_units(self, scales: Scales) -> InPaperUnits:
+        """This source in the paper's units of ``scales`` (lengths in R, fields in B0)."""
+        return InPaperUnits(self, scales)

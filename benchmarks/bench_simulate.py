@@ -1,0 +1,426 @@
+"""Benchmark: the compiled fast path (hovertop.fastpath) against scipy's DOP853, and its batch API.
+
+Problem: the paper's disk top (Sec. 3: a = 0.25 R, I3 = m a^2/2, I1 = m a^2/4, the mass that
+hovers at h = 0.55 R above the current loop), launched at (0.01, 0, 0.55) R with spin
+12 sqrt(g/R), inside the spin window 7.09 < Omega_s < 19.32.
+
+1. Single flight, one core. The fast path (:func:`hovertop.fastpath.fly`, default order-4 scheme
+   and step) flies ``--t-compare`` time units; its relative energy drift max |E - E0| / |E0| on
+   a grid of 0.5 time units is measured. scipy ``solve_ivp(method="DOP853")`` on the numpy
+   right-hand side :func:`hovertop.dynamics.rhs` then flies the same flight for a scan of
+   ``rtol`` (atol = rtol/100), loosest first, until its drift on the same grid is <= the fast
+   path's: that is the baseline "at the same energy drift". ``speedup_vs_scipy`` is the ratio
+   of simulated time per wall second of the two on that flight. The fast path then also flies
+   ``--t-long`` time units for ``sim_time_per_wall_s`` (samples every time unit).
+2. Batch, all cores. :func:`hovertop.fastpath.fly_batch` flies ``--n-flights`` launches (random
+   offsets of up to 0.02 R, velocities up to 0.01 sqrt(gR), spins uniform in [7.5, 19]) for
+   ``--t-batch`` time units each; ``batch_flights_per_s`` = flights / wall time. It is also
+   run on one thread, for the scaling.
+
+Times are in sqrt(R/g). One core for part 1: BLAS/OpenMP thread counts are set to 1 below,
+before numpy is imported, numba's threads are set to 1, and the process is pinned to one CPU
+(``os.sched_setaffinity``, restored for the batch part).
+
+Run ``python benchmarks/bench_simulate.py`` (text, about 2 minutes, mostly the scipy scan),
+``--json`` (one JSON object) or ``--quick`` (smoke run, about 15 s with compiled kernels cached).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"  # one core for BLAS: set before numpy is first imported
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+from typing import Any  # noqa: E402
+
+import llvmlite  # noqa: E402
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+import scipy  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+import hovertop  # noqa: E402
+from hovertop import CurrentLoop, Top, equilibrium_mass  # noqa: E402
+from hovertop.dynamics import System, energy, initial_state, rhs  # noqa: E402
+from hovertop.fastpath import SCHEMES, default_step, fly, fly_batch  # noqa: E402
+
+FloatArray = npt.NDArray[np.float64]
+
+HEIGHT = 0.55
+DISK_RADIUS = 0.25
+SPIN = 12.0
+LAUNCH = (0.01, 0.0, HEIGHT)
+#: Grid on which both integrators' energies are compared, units of sqrt(R/g).
+DRIFT_GRID = 0.5
+#: DOP853 tolerances tried, loosest first (atol = rtol * ATOL_FACTOR).
+RTOLS = (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13)
+ATOL_FACTOR = 1e-2
+#: Batch ensemble: spins inside the window, small random offsets.
+BATCH_SPINS = (7.5, 19.0)
+BATCH_OFFSET = 0.02
+BATCH_VELOCITY = 0.01
+
+DEFAULTS = {"t_compare": 50.0, "t_long": 5000.0, "n_flights": 1000, "t_batch": 100.0}
+QUICK = {"t_compare": 4.0, "t_long": 500.0, "n_flights": 200, "t_batch": 10.0}
+
+TARGET_SIM_TIME_PER_WALL_S = 2000.0
+TARGET_SPEEDUP = 100.0
+
+
+def paper_system() -> tuple[System, Top]:
+    """The paper's disk top above the paper's current loop."""
+    loop = CurrentLoop()
+    top = Top.disk(mass=equilibrium_mass(loop, HEIGHT), radius=DISK_RADIUS)
+    return System(loop, top), top
+
+
+def relative_drift(energies: FloatArray) -> float:
+    """max |E - E0| / |E0|."""
+    return float(np.max(np.abs(energies - energies[0])) / abs(energies[0]))
+
+
+def best_time(func: Any, repeats: int) -> tuple[float, Any]:
+    """Best wall time of ``repeats`` calls and the last result."""
+    best = float("inf")
+    result = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = func()
+        best = min(best, time.perf_counter() - t0)
+    return best, result
+
+
+def scipy_flight(system: System, y0: FloatArray, t_end: float, rtol: float) -> dict[str, Any]:
+    """DOP853 on the numpy right-hand side; drift on the comparison grid."""
+    grid = np.arange(0.0, t_end + 0.5 * DRIFT_GRID, DRIFT_GRID)
+    t0 = time.perf_counter()
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_end),
+        y0,
+        method="DOP853",
+        rtol=rtol,
+        atol=rtol * ATOL_FACTOR,
+        t_eval=grid,
+        args=(system,),
+    )
+    wall = time.perf_counter() - t0
+    energies = np.array([energy(y, system) for y in sol.y.T])
+    return {
+        "rtol": rtol,
+        "atol": rtol * ATOL_FACTOR,
+        "wall_s": wall,
+        "sim_time_per_wall_s": t_end / wall,
+        "energy_drift": relative_drift(energies),
+        "nfev": int(sol.nfev),
+        "success": bool(sol.success),
+    }
+
+
+def batch_launches(top: Top, n: int, seed: int = 12) -> FloatArray:
+    """The batch ensemble: random offsets, velocities and spins around the hover point."""
+    rng = np.random.default_rng(seed)
+    states = []
+    for _ in range(n):
+        offset = rng.uniform(-BATCH_OFFSET, BATCH_OFFSET, 3) * np.array([1.0, 1.0, 0.5])
+        velocity = rng.uniform(-BATCH_VELOCITY, BATCH_VELOCITY, 3)
+        spin = rng.uniform(*BATCH_SPINS)
+        states.append(initial_state(top, np.array(LAUNCH) + offset, velocity=velocity, spin=spin))
+    return np.array(states)
+
+
+def _pin_one_cpu() -> set[int] | None:
+    """Restrict this process to one CPU; return the previous affinity (None if unsupported)."""
+    if not hasattr(os, "sched_getaffinity"):
+        return None
+    try:
+        previous = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(previous)})
+    except OSError:
+        return None
+    return previous
+
+
+def machine_info() -> dict[str, Any]:
+    """Platform and library versions for the record."""
+    return {
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+        "llvmlite": llvmlite.__version__,
+        "hovertop": hovertop.__version__,
+    }
+
+
+def single_core(args: argparse.Namespace) -> dict[str, Any]:
+    """Part 1: fast path vs DOP853 at the same drift, and the long flight (one core)."""
+    system, top = paper_system()
+    y0 = initial_state(top, LAUNCH, spin=SPIN)
+    t0 = time.perf_counter()
+    fly(system, y0, 1.0)  # compile, or load the cached kernels
+    first_call = time.perf_counter() - t0
+
+    t_cmp = args.t_compare
+    fast_wall, fast = best_time(lambda: fly(system, y0, t_cmp, sample_dt=DRIFT_GRID), args.repeats)
+    fast_drift = fast.energy_drift
+    fast_rate_cmp = t_cmp / fast_wall
+
+    scans = []
+    matched = None
+    for rtol in RTOLS:
+        record = scipy_flight(system, y0, t_cmp, rtol)
+        scans.append(record)
+        if record["energy_drift"] <= fast_drift:
+            matched = record
+            break
+    baseline = matched if matched is not None else scans[-1]
+
+    long_wall, long_flight = best_time(
+        lambda: fly(system, y0, args.t_long, sample_dt=1.0), args.repeats
+    )
+    scheme = SCHEMES[long_flight.scheme]
+    return {
+        "first_call_s": first_call,
+        "dt": long_flight.dt,
+        "default_step": default_step(system, y0),
+        "scheme": scheme.name,
+        "order": scheme.order,
+        "field_evaluations_per_step": scheme.evaluations,
+        "t_compare": t_cmp,
+        "fast_compare_wall_s": fast_wall,
+        "fast_compare_sim_time_per_wall_s": fast_rate_cmp,
+        "fast_compare_status": fast.status_name,
+        "energy_drift": fast_drift,
+        "jz_drift_compare": fast.jz_drift,
+        "scipy_scan": scans,
+        "scipy_matched": matched is not None,
+        "scipy_rtol": baseline["rtol"],
+        "scipy_energy_drift": baseline["energy_drift"],
+        "scipy_sim_time_per_wall_s": baseline["sim_time_per_wall_s"],
+        "scipy_us_per_rhs": 1e6 * baseline["wall_s"] / baseline["nfev"],
+        "speedup_vs_scipy": fast_rate_cmp / baseline["sim_time_per_wall_s"],
+        "t_long": args.t_long,
+        "long_wall_s": long_wall,
+        "sim_time_per_wall_s": args.t_long / long_wall,
+        "long_status": long_flight.status_name,
+        "long_energy_drift": long_flight.energy_drift,
+        "long_jz_drift": long_flight.jz_drift,
+        "ns_per_field_evaluation": 1e9
+        * long_wall
+        / (long_flight.steps * scheme.evaluations + long_flight.t.size),
+    }
+
+
+def batch(args: argparse.Namespace) -> dict[str, Any]:
+    """Part 2: fly_batch on all threads, then on one."""
+    system, top = paper_system()
+    y0s = batch_launches(top, args.n_flights)
+    fly_batch(system, y0s[:2], 0.1)  # compile, or load the cached kernel
+    threads = numba.config.NUMBA_NUM_THREADS
+    wall_all, result = best_time(
+        lambda: fly_batch(system, y0s, args.t_batch, threads=threads), args.batch_repeats
+    )
+    wall_one, _ = best_time(
+        lambda: fly_batch(system, y0s, args.t_batch, threads=1), args.batch_repeats
+    )
+    return {
+        "n_flights": args.n_flights,
+        "t_batch": args.t_batch,
+        "batch_threads": threads,
+        "batch_wall_s": wall_all,
+        "batch_flights_per_s": args.n_flights / wall_all,
+        "batch_flights_per_s_one_thread": args.n_flights / wall_one,
+        "batch_parallel_speedup": wall_one / wall_all,
+        "batch_dt": result.dt,
+        "batch_status_counts": result.counts(),
+        "batch_max_abs_energy_drift": float(np.max(np.abs(result.energy_drift))),
+        "batch_max_abs_jz_drift": float(np.max(np.abs(result.jz_drift))),
+    }
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not np.isfinite(value) or value <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0; got {text}")
+    return value
+
+
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    """Command line; ``--quick`` changes the defaults, explicit options still win."""
+    parser = argparse.ArgumentParser(
+        description="hovertop fast path vs scipy DOP853 at equal energy drift; batch API."
+    )
+    parser.add_argument(
+        "--t-compare",
+        type=_positive_float,
+        default=None,
+        help=f"flight for the scipy comparison, sqrt(R/g) (default {DEFAULTS['t_compare']:g})",
+    )
+    parser.add_argument(
+        "--t-long",
+        type=_positive_float,
+        default=None,
+        help=f"long fast-path flight, sqrt(R/g) (default {DEFAULTS['t_long']:g})",
+    )
+    parser.add_argument(
+        "--n-flights",
+        type=_positive_int,
+        default=None,
+        help=f"flights in the batch (default {DEFAULTS['n_flights']})",
+    )
+    parser.add_argument(
+        "--t-batch",
+        type=_positive_float,
+        default=None,
+        help=f"length of each batch flight, sqrt(R/g) (default {DEFAULTS['t_batch']:g})",
+    )
+    parser.add_argument(
+        "--repeats", type=_positive_int, default=3, help="timed runs of each fast-path flight"
+    )
+    parser.add_argument(
+        "--batch-repeats", type=_positive_int, default=2, help="timed runs of each batch"
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="smoke run: t-compare 4, t-long 500, 200 batch flights of 10",
+    )
+    parser.add_argument("--json", action="store_true", help="print only a JSON object")
+    args = parser.parse_args(argv)
+    preset = QUICK if args.quick else DEFAULTS
+    for key, value in preset.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    return args
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Both parts; the record of the run."""
+    previous_threads = numba.get_num_threads()
+    previous_affinity = _pin_one_cpu()
+    numba.set_num_threads(1)
+    try:
+        single = single_core(args)
+    finally:
+        numba.set_num_threads(previous_threads)
+        if previous_affinity is not None:
+            os.sched_setaffinity(0, previous_affinity)
+    parallel = batch(args)
+    return {
+        "sim_time_per_wall_s": single["sim_time_per_wall_s"],
+        "speedup_vs_scipy": single["speedup_vs_scipy"],
+        "energy_drift": single["energy_drift"],
+        "batch_flights_per_s": parallel["batch_flights_per_s"],
+        "time_unit": "sqrt(R/g)",
+        "problem": {
+            "height": HEIGHT,
+            "disk_radius": DISK_RADIUS,
+            "spin": SPIN,
+            "launch": list(LAUNCH),
+        },
+        **{k: v for k, v in single.items() if k not in ("sim_time_per_wall_s",)},
+        **parallel,
+        "meets_target_sim_time_per_wall_s": single["sim_time_per_wall_s"]
+        >= TARGET_SIM_TIME_PER_WALL_S,
+        "meets_target_speedup": single["speedup_vs_scipy"] >= TARGET_SPEEDUP,
+        "single_core": {
+            "pinned": previous_affinity is not None,
+            "numba_threads": 1,
+            **{v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")},
+        },
+        "threading_layer": numba.threading_layer(),
+        "quick": args.quick,
+        "versions": machine_info(),
+    }
+
+
+def report(r: dict[str, Any]) -> str:
+    """Human-readable summary."""
+    v = r["versions"]
+    lines = [
+        "hovertop fast path (numba splitting) vs scipy DOP853 + numpy rhs",
+        f"  platform  {v['platform']} ({v['processor']}, {v['cpu_count']} CPUs)",
+        f"  versions  python {v['python']}, numpy {v['numpy']}, scipy {v['scipy']}, "
+        f"numba {v['numba']} (llvmlite {v['llvmlite']}), hovertop {v['hovertop']}",
+        f"  problem   disk top a = {DISK_RADIUS} R at h = {HEIGHT} R, spin {SPIN:g}; "
+        f"times in sqrt(R/g)",
+        f"  fast path {r['scheme']} (order {r['order']}, {r['field_evaluations_per_step']} "
+        f"field evaluations/step), dt = {r['dt']:.5g}; first call {r['first_call_s']:.2f} s",
+        "",
+        f"Same flight, T = {r['t_compare']:g} (one core):",
+        f"  fast path     {r['fast_compare_sim_time_per_wall_s']:12.1f} time units/s, "
+        f"energy drift {r['energy_drift']:.2e}",
+    ]
+    for rec in r["scipy_scan"]:
+        lines.append(
+            f"  DOP853 rtol {rec['rtol']:.0e} {rec['sim_time_per_wall_s']:10.2f} time units/s, "
+            f"energy drift {rec['energy_drift']:.2e} ({rec['nfev']} rhs calls)"
+        )
+    matched = "matched" if r["scipy_matched"] else "NOT matched (tightest rtol used)"
+    lines += [
+        f"  drift {matched}: DOP853 at rtol {r['scipy_rtol']:.0e}, "
+        f"{r['scipy_us_per_rhs']:.0f} us per rhs call",
+        f"  speedup_vs_scipy      {r['speedup_vs_scipy']:.0f}x (target >= {TARGET_SPEEDUP:g})",
+        "",
+        f"Long flight, T = {r['t_long']:g} (one core): {r['long_status']}",
+        f"  sim_time_per_wall_s   {r['sim_time_per_wall_s']:.0f} "
+        f"(target >= {TARGET_SIM_TIME_PER_WALL_S:g}); {r['ns_per_field_evaluation']:.0f} ns "
+        "per field evaluation and step stage",
+        f"  energy drift {r['long_energy_drift']:.2e}, J_z drift {r['long_jz_drift']:.1e}",
+        "",
+        f"Batch: {r['n_flights']} flights of T = {r['t_batch']:g}, dt = {r['batch_dt']:.4g}",
+        f"  batch_flights_per_s   {r['batch_flights_per_s']:.1f} on {r['batch_threads']} "
+        f"threads ({r['threading_layer']}); {r['batch_flights_per_s_one_thread']:.1f} on 1 "
+        f"(parallel speedup {r['batch_parallel_speedup']:.2f}x)",
+        f"  statuses {r['batch_status_counts']}; max |energy drift| "
+        f"{r['batch_max_abs_energy_drift']:.1e}, max |J_z drift| "
+        f"{r['batch_max_abs_jz_drift']:.1e}",
+    ]
+    return "\n".join(lines)
+
+
+def _finite(value: Any) -> Any:
+    """Strict JSON: numpy scalars to Python, tuples to lists, inf/NaN to null."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns 0 when DOP853 reached the fast path's drift (a valid comparison)."""
+    args = parse_args(argv)
+    result = run(args)
+    if args.json:
+        print(json.dumps(_finite(result), allow_nan=False))
+    else:
+        print(report(result))
+    return 0 if result["scipy_matched"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1304 @@
+"""Fast compiled flights of the hovering top: a symplectic splitting of Eqs. (3)-(6) in numba.
+
+The model is the one of :mod:`hovertop.dynamics` (same 13-dimensional state, same units:
+g = R = 1, masses in m0, moments of inertia in m0 R^2, time in sqrt(R/g)); only the way it is
+integrated differs. The Hamiltonian is split as
+
+.. math::
+    \\mathcal H = \\underbrace{\\tfrac12 m v^2 + T_{rot}(L, n)}_{A:\\ \\text{drift}}
+    \\; + \\; \\underbrace{-\\mu\\, n \\cdot H(r) - m\\, g_{vec} \\cdot r}_{B:\\ \\text{kick}},
+    \\qquad T_{rot} = \\frac{L^2 - (L \\cdot n)^2}{2 I_1} + \\frac{(L \\cdot n)^2}{2 I_3}.
+
+Both parts have exact flows:
+
+- **kick** (B, for a time ``h``): r and the orientation are fixed, so the force
+  ``F = mu grad(n.H) + m g_vec`` (Eq. 3) and the torque ``tau = mu n x H`` (Eq. 4) are constant:
+  ``v += h F / m``, ``L += h tau``;
+- **drift** (A): ``r += h v`` and the *exact* free rotation of a symmetric top. With L fixed in
+  space, ``R(t) = exp(t [L]x / I1) R0 exp(t (1/I3 - 1/I1) (L.n) [e3]x)``: the quaternion is
+  multiplied on the left by the rotation of angle ``|L| h / I1`` about ``L/|L|`` and on the
+  right by the rotation of angle ``(1/I3 - 1/I1)(L.n) h`` about the body axis e3.
+
+A composition of these exact flows is a symplectic (Poisson) map, so the energy error stays
+bounded, O(h^p), over long flights instead of drifting. Both flows also commute with rotations
+about the vertical when the base is not tilted, so ``J_z = m (r x v)_z + L_z`` is conserved to
+rounding. The fast nutation (rate ``|L|/I1``, about 24 sqrt(g/R) for the paper's top) is part
+of the exact drift, so the step is limited by the slower precession and orbital motion only.
+
+The splitting has the Runge-Kutta-Nystrom structure: T is quadratic in (v, L) and V depends on
+(r, orientation) only, so the triple bracket {V, {V, {V, T}}} vanishes, and the optimised RKN
+compositions of Blanes & Moan (2002) apply at their full order. The schemes are data (see
+:data:`SCHEMES`): Strang (order 2), Yoshida's triple jump (order 4), Blanes-Moan SRKN_6^b
+(order 4, the default) and SRKN_11^b (order 6).
+
+The field comes from a compiled kernel for a set of coaxial current loops (see
+:func:`loop_table`); other sources need the reference path (``method="reference"`` of
+``hovertop.simulate``), which integrates :func:`hovertop.dynamics.rhs`.
+
+References
+----------
+S. Gov, S. Shtrikman and H. Thomas, "On the Dynamical Stability of the Hovering Magnetic Top"
+(Sec. 2, Eqs. 3-6, are the model; bibliographic details as in the project README).
+
+S. Blanes and P. C. Moan, "Practical symplectic partitioned Runge-Kutta and Runge-Kutta-Nystrom
+methods", J. Comput. Appl. Math. 142, 313-330 (2002), doi:10.1016/S0377-0427(01)00492-7
+(Table 3: SRKN_6^b and SRKN_11^b).
+
+H. Yoshida, "Construction of higher order symplectic integrators", Phys. Lett. A 150, 262-268
+(1990), doi:10.1016/0375-9601(90)90092-3 (the triple jump).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, TypeVar, cast
+
+import numba
+import numpy as np
+import numpy.typing as npt
+from numba import prange
+from numpy.typing import ArrayLike
+
+from hovertop._validation import FloatArray, require_finite_array, require_positive
+from hovertop.dynamics import (
+    COMPLETED,
+    ESCAPED,
+    FELL,
+    FLIPPED,
+    STATE_SIZE,
+    STATUS_NAMES,
+    FlightLimits,
+    System,
+)
+from hovertop.errors import InvalidParameterError
+from hovertop.fields.loop import CurrentLoop
+
+__all__ = [
+    "DEFAULT_MAX_SAMPLES",
+    "DEFAULT_SCHEMES",
+    "SCHEMES",
+    "BatchFlights",
+    "FastFlight",
+    "SplittingScheme",
+    "compiled_energy",
+    "compiled_field",
+    "default_step",
+    "fly",
+    "fly_batch",
+    "loop_table",
+]
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+IntArray = npt.NDArray[np.int64]
+
+#: Size of numba's thread pool (NUMBA_NUM_THREADS; the number of cores unless set).
+_MAX_THREADS = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+
+
+def _jit(**options: Any) -> Callable[[_F], _F]:
+    """``numba.njit`` with the signature of the decorated function kept for the type checker."""
+    return cast(Callable[[_F], _F], numba.njit(**options))
+
+
+# --------------------------------------------------------------------------------------------
+# Field kernel: coaxial current loops (compiled twin of hovertop.fields.loop)
+# --------------------------------------------------------------------------------------------
+
+#: Same switch as :mod:`hovertop.fields.loop`: points with rho < 0.25 sqrt(1 + z^2) (loop units)
+#: use the on-axis series, the rest the elliptic integrals. Keeping the same regions makes the
+#: two implementations evaluate the same formulas, so they agree to rounding (~1e-14), and the
+#: series there needs at most ~17 terms (its terms shrink like (rho^2 / (1 + z^2))^k <= 0.0625^k).
+_SERIES_RADIUS = 0.25
+_SERIES_RADIUS2 = _SERIES_RADIUS**2
+#: The series is summed until (rho^2 / (1 + z^2))^k < _SERIES_TOL (relative truncation error).
+_SERIES_TOL = 1e-20
+_SERIES_MAX_TERMS = 40
+#: Relative convergence test of the arithmetic-geometric mean.
+_AGM_TOL = 1e-16
+
+
+@_jit(cache=True)
+def _ellipke(m: float) -> tuple[float, float]:
+    """Complete elliptic integrals K(m), E(m) (parameter m = k^2, 0 <= m < 1) by the AGM.
+
+    numba cannot call ``scipy.special.ellipk``/``ellipe`` from compiled code, hence this hand
+    written version: K = pi / (2 AGM(1, sqrt(1 - m))) and E = K (1 - sum_n 2^(n-1) c_n^2) with
+    c_0^2 = m, c_(n+1) = (a_n - b_n)/2 (Abramowitz & Stegun 17.6). It converges quadratically
+    (5-6 iterations for m <= 0.999) and agrees with scipy to a few ulp away from m -> 1.
+    """
+    a = 1.0
+    b = math.sqrt(1.0 - m)
+    c2_sum = 0.5 * m  # 2^(-1) c_0^2
+    power = 0.5
+    for _ in range(60):
+        c = 0.5 * (a - b)
+        a_next = 0.5 * (a + b)
+        b = math.sqrt(a * b)
+        a = a_next
+        power *= 2.0
+        c2_sum += power * c * c
+        if abs(c) <= _AGM_TOL * a:
+            break
+    K = math.pi / (2.0 * a)
+    return K, K * (1.0 - c2_sum)
+
+
+def _series_coefficients(n: int) -> tuple[FloatArray, FloatArray]:
+    """(-1)^k / (k!)^2 and (-1)^(k+1) / (k! (k+1)!) for k < n (near_axis_field's c_even, c_odd)."""
+    k_fact = np.array([float(math.factorial(k)) for k in range(n + 1)])
+    signs = (-1.0) ** np.arange(n)
+    return signs / k_fact[:n] ** 2, -signs / (k_fact[:n] * k_fact[1 : n + 1])
+
+
+_C_EVEN, _C_ODD = _series_coefficients(_SERIES_MAX_TERMS)
+
+
+@_jit(cache=True)
+def _unit_loop_series(rho: float, z: float) -> tuple[float, float, float, float, float, float]:
+    """Near-axis series of a unit loop (radius 1, centre field 1): see ``near_axis_field``.
+
+    Returns (H_z, H_rho/rho, dH_rho/drho, dH_rho/dz, dH_z/drho, dH_z/dz). The on-axis
+    derivatives f^(n) of f = (1 + z^2)^(-3/2) come from the recursion
+    (1 + z^2) f^(n+1) = -(2n + 3) z f^(n) - n (n + 2) f^(n-1) (loop_axial_derivatives).
+    The k-th terms are of relative size (rho^2 / (1 + z^2))^k; summation stops once that is
+    below _SERIES_TOL.
+    """
+    inv_u = 1.0 / (1.0 + z * z)
+    s2 = rho * rho * inv_u
+    half = 0.5 * rho
+    d0 = inv_u * math.sqrt(inv_u)  # f^(2k)
+    d1 = -3.0 * z * d0 * inv_u  # f^(2k+1)
+    H_z = 0.0
+    dHz_dz = 0.0
+    dHz_drho = 0.0
+    Hrho_over_rho = 0.0
+    dHrho_drho = 0.0
+    dHrho_dz = 0.0
+    p2k = 1.0  # half^(2k)
+    p2km1 = 0.0  # half^(2k-1)
+    t = 1.0  # s2^k
+    for k in range(_SERIES_MAX_TERMS):
+        n = 2 * k + 1
+        d2 = -((2 * n + 3) * z * d1 + n * (n + 2) * d0) * inv_u  # f^(2k+2)
+        even = _C_EVEN[k] * p2k
+        odd = _C_ODD[k] * p2k
+        H_z += even * d0
+        dHz_dz += even * d1
+        dHz_drho += _C_EVEN[k] * k * p2km1 * d0  # zero for k = 0
+        Hrho_over_rho += 0.5 * odd * d1
+        dHrho_drho += 0.5 * (2 * k + 1) * odd * d1
+        dHrho_dz += odd * half * d2
+        t *= s2
+        if k >= 1 and t < _SERIES_TOL:
+            break
+        n2 = 2 * k + 2
+        d1, d0 = -((2 * n2 + 3) * z * d2 + n2 * (n2 + 2) * d1) * inv_u, d2  # f^(2k+3), f^(2k+2)
+        p2km1 = p2k * half
+        p2k *= half * half
+    return H_z, Hrho_over_rho, dHrho_drho, dHrho_dz, dHz_drho, dHz_dz
+
+
+@_jit(cache=True)
+def _unit_loop_elliptic(rho: float, z: float) -> tuple[float, float, float, float, float, float]:
+    """Elliptic-integral field of a unit loop off the axis (same formulas as ``loop.py``)."""
+    r2 = rho * rho + z * z
+    p = (1.0 + rho) ** 2 + z * z
+    q = (1.0 - rho) ** 2 + z * z
+    m = 4.0 * rho / p
+    K, E = _ellipke(m)
+    dK = (E - (1.0 - m) * K) / (2.0 * m * (1.0 - m))
+    dE = (E - K) / (2.0 * m)
+    sqrt_p = math.sqrt(p)
+    p_rho = 2.0 * (1.0 + rho)
+    p_z = 2.0 * z
+    q_rho = -2.0 * (1.0 - rho)
+    q_z = 2.0 * z
+    m_rho = 4.0 * (1.0 - rho * rho + z * z) / (p * p)
+    m_z = -8.0 * rho * z / (p * p)
+    r2_rho = 2.0 * rho
+    r2_z = 2.0 * z
+    pi_sqrt_p = math.pi * sqrt_p
+    # H_z = S / (pi sqrt(p)), S = K + (1 - r^2) E / q
+    S = K + (1.0 - r2) * E / q
+    S_rho = dK * m_rho - r2_rho * E / q + (1.0 - r2) * (dE * m_rho / q - E * q_rho / (q * q))
+    S_z = dK * m_z - r2_z * E / q + (1.0 - r2) * (dE * m_z / q - E * q_z / (q * q))
+    H_z = S / pi_sqrt_p
+    dHz_drho = (S_rho - 0.5 * S * p_rho / p) / pi_sqrt_p
+    dHz_dz = (S_z - 0.5 * S * p_z / p) / pi_sqrt_p
+    # H_rho = z T / (pi rho sqrt(p)), T = -K + (1 + r^2) E / q
+    T = -K + (1.0 + r2) * E / q
+    T_rho = -dK * m_rho + r2_rho * E / q + (1.0 + r2) * (dE * m_rho / q - E * q_rho / (q * q))
+    T_z = -dK * m_z + r2_z * E / q + (1.0 + r2) * (dE * m_z / q - E * q_z / (q * q))
+    Hrho_over_rho = z * T / (pi_sqrt_p * rho * rho)
+    dHrho_drho = z * (T_rho / rho - T / (rho * rho) - 0.5 * T * p_rho / (rho * p)) / pi_sqrt_p
+    dHrho_dz = (T / rho + z * T_z / rho - 0.5 * z * T * p_z / (rho * p)) / pi_sqrt_p
+    return H_z, Hrho_over_rho, dHrho_drho, dHrho_dz, dHz_drho, dHz_dz
+
+
+@_jit(cache=True, inline="always")
+def _field_gradient(
+    loops: FloatArray, x: float, y: float, z: float, H: FloatArray, G: FloatArray
+) -> None:
+    """Field H (3,) and gradient G[i, j] = dH_i/dx_j (3, 3) of coaxial loops at (x, y, z).
+
+    ``loops`` has shape (k, 3): radius a (R), height z0 of the loop's plane (R), centre field c
+    (H0) per row. Writes into ``H`` and ``G`` (units of H0 and H0/R).
+    """
+    rho = math.sqrt(x * x + y * y)
+    if rho > 0.0:
+        inv_rho = 1.0 / rho
+        c = x * inv_rho
+        s = y * inv_rho
+    else:
+        c = 1.0
+        s = 0.0
+    Hz = 0.0
+    b = 0.0  # H_rho / rho
+    a = 0.0  # dH_rho / drho
+    hrz = 0.0  # dH_rho / dz
+    hzr = 0.0  # dH_z / drho
+    hzz = 0.0  # dH_z / dz
+    for j in range(loops.shape[0]):
+        radius = loops[j, 0]
+        rr = rho / radius
+        zz = (z - loops[j, 1]) / radius
+        if rr * rr < _SERIES_RADIUS2 * (1.0 + zz * zz):
+            u = _unit_loop_series(rr, zz)
+        else:
+            u = _unit_loop_elliptic(rr, zz)
+        fs = loops[j, 2]
+        gs = fs / radius
+        Hz += fs * u[0]
+        b += gs * u[1]
+        a += gs * u[2]
+        hrz += gs * u[3]
+        hzr += gs * u[4]
+        hzz += gs * u[5]
+    H_rho = b * rho
+    H[0] = H_rho * c
+    H[1] = H_rho * s
+    H[2] = Hz
+    G[0, 0] = a * c * c + b * s * s
+    G[0, 1] = (a - b) * c * s
+    G[1, 0] = G[0, 1]
+    G[1, 1] = a * s * s + b * c * c
+    G[0, 2] = hrz * c
+    G[1, 2] = hrz * s
+    G[2, 0] = hzr * c
+    G[2, 1] = hzr * s
+    G[2, 2] = hzz
+
+
+@_jit(cache=True)
+def _field_many(loops: FloatArray, points: FloatArray, H: FloatArray, G: FloatArray) -> None:
+    for i in range(points.shape[0]):
+        _field_gradient(loops, points[i, 0], points[i, 1], points[i, 2], H[i], G[i])
+
+
+# --------------------------------------------------------------------------------------------
+# The model in compiled form: parameters, force/torque, energy, status
+# --------------------------------------------------------------------------------------------
+# params = (mass, moment, I1, I3, g_x, g_y, g_z); limits = (floor, ceiling, escape_radius,
+# flip_cos); the status codes are those of hovertop.dynamics (0 completed .. 3 escaped).
+
+_COMPLETED, _FELL, _FLIPPED, _ESCAPED = COMPLETED, FELL, FLIPPED, ESCAPED
+
+
+@_jit(cache=True, inline="always")
+def _axis(y: FloatArray) -> tuple[float, float, float]:
+    """n = R(q) e3 of the (unit) quaternion y[6:10]."""
+    w, qx, qy, qz = y[6], y[7], y[8], y[9]
+    return (
+        2.0 * (qx * qz + w * qy),
+        2.0 * (qy * qz - w * qx),
+        1.0 - 2.0 * (qx * qx + qy * qy),
+    )
+
+
+@_jit(cache=True, inline="always")
+def _force_torque(
+    loops: FloatArray,
+    params: FloatArray,
+    y: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+    ft: FloatArray,
+) -> None:
+    """Force F (Eq. 3, with gravity) into ft[0:3] and torque mu n x H (Eq. 4) into ft[3:6]."""
+    _field_gradient(loops, y[0], y[1], y[2], H, G)
+    mass = params[0]
+    mu = params[1]
+    nx, ny, nz = _axis(y)
+    for j in range(3):  # F_j = mu n_i dH_i/dx_j + m g_j
+        ft[j] = mu * (nx * G[0, j] + ny * G[1, j] + nz * G[2, j]) + mass * params[4 + j]
+    ft[3] = mu * (ny * H[2] - nz * H[1])
+    ft[4] = mu * (nz * H[0] - nx * H[2])
+    ft[5] = mu * (nx * H[1] - ny * H[0])
+
+
+@_jit(cache=True)
+def _energy(
+    loops: FloatArray, params: FloatArray, y: FloatArray, H: FloatArray, G: FloatArray
+) -> float:
+    """Total energy (same formula as :func:`hovertop.dynamics.energy`), units of m0 g R."""
+    mass, mu, I1, I3 = params[0], params[1], params[2], params[3]
+    qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
+    w, qx, qy, qz = y[6] / qn, y[7] / qn, y[8] / qn, y[9] / qn
+    nx = 2.0 * (qx * qz + w * qy)
+    ny = 2.0 * (qy * qz - w * qx)
+    nz = 1.0 - 2.0 * (qx * qx + qy * qy)
+    L_n = y[10] * nx + y[11] * ny + y[12] * nz
+    L2 = y[10] ** 2 + y[11] ** 2 + y[12] ** 2
+    rotational = 0.5 * (L2 - L_n * L_n) / I1 + 0.5 * L_n * L_n / I3
+    _field_gradient(loops, y[0], y[1], y[2], H, G)
+    potential = -mu * (nx * H[0] + ny * H[1] + nz * H[2]) - mass * (
+        params[4] * y[0] + params[5] * y[1] + params[6] * y[2]
+    )
+    kinetic = 0.5 * mass * (y[3] ** 2 + y[4] ** 2 + y[5] ** 2)
+    return kinetic + rotational + potential
+
+
+@_jit(cache=True)
+def _jz(params: FloatArray, y: FloatArray) -> float:
+    """J_z = m (r x v)_z + L_z (vertical_angular_momentum)."""
+    return params[0] * (y[0] * y[4] - y[1] * y[3]) + y[12]
+
+
+@_jit(cache=True)
+def _classify(limits: FloatArray, y: FloatArray) -> int:
+    """FlightLimits.classify, compiled: flipped, then fell, then escaped, else completed."""
+    qn2 = y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2
+    n_z = 1.0 - 2.0 * (y[7] ** 2 + y[8] ** 2) / qn2
+    if n_z < limits[3]:
+        return _FLIPPED
+    if y[2] < limits[0]:
+        return _FELL
+    if math.hypot(y[0], y[1]) > limits[2] or y[2] > limits[1]:
+        return _ESCAPED
+    return _COMPLETED
+
+
+# --------------------------------------------------------------------------------------------
+# The two exact flows and their composition
+# --------------------------------------------------------------------------------------------
+
+
+@_jit(cache=True, inline="always")
+def _kick(params: FloatArray, y: FloatArray, ft: FloatArray, h: float) -> None:
+    """Exact flow of the potential for a time h: v += h F/m, L += h tau (r, q fixed)."""
+    inv_m = 1.0 / params[0]
+    for j in range(3):
+        y[3 + j] += h * ft[j] * inv_m
+        y[10 + j] += h * ft[3 + j]
+
+
+@_jit(cache=True, inline="always")
+def _drift(params: FloatArray, y: FloatArray, h: float) -> None:
+    """Exact free flight for a time h: r += h v; q <- q_L(h) q q_3(h) (free symmetric top)."""
+    I1, I3 = params[2], params[3]
+    y[0] += h * y[3]
+    y[1] += h * y[4]
+    y[2] += h * y[5]
+    Lx, Ly, Lz = y[10], y[11], y[12]
+    nx, ny, nz = _axis(y)
+    L_n = Lx * nx + Ly * ny + Lz * nz
+    # right factor: rotation about the body axis e3 by (1/I3 - 1/I1) (L.n) h
+    half_phi = 0.5 * (1.0 / I3 - 1.0 / I1) * L_n * h
+    cb = math.cos(half_phi)
+    sb = math.sin(half_phi)
+    w, qx, qy, qz = y[6], y[7], y[8], y[9]
+    # q (x) (cb, 0, 0, sb)
+    w1 = w * cb - qz * sb
+    x1 = qx * cb + qy * sb
+    y1 = qy * cb - qx * sb
+    z1 = qz * cb + w * sb
+    # left factor: rotation about L by |L| h / I1
+    L_norm = math.sqrt(Lx * Lx + Ly * Ly + Lz * Lz)
+    half_theta = 0.5 * L_norm * h / I1
+    ca = math.cos(half_theta)
+    k = math.sin(half_theta) / L_norm if L_norm > 0.0 else 0.0
+    ax, ay, az = k * Lx, k * Ly, k * Lz
+    # (ca, a) (x) (w1, v1) = (ca w1 - a.v1, ca v1 + w1 a + a x v1)
+    y[6] = ca * w1 - (ax * x1 + ay * y1 + az * z1)
+    y[7] = ca * x1 + w1 * ax + (ay * z1 - az * y1)
+    y[8] = ca * y1 + w1 * ay + (az * x1 - ax * z1)
+    y[9] = ca * z1 + w1 * az + (ax * y1 - ay * x1)
+
+
+@_jit(cache=True)
+def _step(
+    loops: FloatArray,
+    params: FloatArray,
+    y: FloatArray,
+    h: float,
+    kick: FloatArray,
+    drift: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+    ft: FloatArray,
+) -> None:
+    """One step of the composition B(b_0 h) A(a_0 h) B(b_1 h) ... A(a_(s-1) h) B(b_s h).
+
+    ``ft`` holds the force and torque at the current configuration on entry and on exit (the
+    last kick's force is the next step's first: one field evaluation per drift). The
+    quaternion is renormalised at the end of every step.
+    """
+    s = drift.shape[0]
+    for i in range(s):
+        _kick(params, y, ft, float(kick[i]) * h)
+        _drift(params, y, float(drift[i]) * h)
+        _force_torque(loops, params, y, H, G, ft)
+    _kick(params, y, ft, float(kick[s]) * h)
+    qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
+    for j in range(6, 10):
+        y[j] /= qn
+
+
+@_jit(cache=True)
+def _fly_kernel(
+    loops: FloatArray,
+    params: FloatArray,
+    limits: FloatArray,
+    y0: FloatArray,
+    n_steps: int,
+    h: float,
+    t_end: float,
+    kick: FloatArray,
+    drift: FloatArray,
+    stride: int,
+    out_t: FloatArray,
+    out_y: FloatArray,
+    out_e: FloatArray,
+    out_jz: FloatArray,
+) -> tuple[int, int, int]:
+    """Integrate one flight, sampling every ``stride`` steps; returns (status, steps, samples).
+
+    Steps have size ``h`` except the last, which ends at ``t_end`` (size in (0, h]).
+    """
+    H = np.empty(3)
+    G = np.empty((3, 3))
+    ft = np.empty(6)
+    y = y0.copy()
+    _force_torque(loops, params, y, H, G, ft)
+    out_t[0] = 0.0
+    out_y[0] = y
+    out_e[0] = _energy(loops, params, y, H, G)
+    out_jz[0] = _jz(params, y)
+    k = 1
+    status = _classify(limits, y)
+    step = 0
+    while status == _COMPLETED and step < n_steps:
+        if step + 1 < n_steps:
+            _step(loops, params, y, h, kick, drift, H, G, ft)
+        else:
+            _step(loops, params, y, t_end - step * h, kick, drift, H, G, ft)
+        step += 1
+        status = _classify(limits, y)
+        if step % stride == 0 or status != _COMPLETED or step == n_steps:
+            out_t[k] = t_end if step == n_steps else step * h
+            out_y[k] = y
+            out_e[k] = _energy(loops, params, y, H, G)
+            out_jz[k] = _jz(params, y)
+            k += 1
+    return status, step, k
+
+
+@_jit(cache=True)
+def _advance(
+    loops: FloatArray,
+    params: FloatArray,
+    limits: FloatArray,
+    y: FloatArray,
+    n_steps: int,
+    h: float,
+    kick: FloatArray,
+    drift: FloatArray,
+) -> tuple[int, int]:
+    """Integrate ``y`` in place until an event or ``n_steps``; returns (status, steps)."""
+    H = np.empty(3)
+    G = np.empty((3, 3))
+    ft = np.empty(6)
+    _force_torque(loops, params, y, H, G, ft)
+    status = _classify(limits, y)
+    step = 0
+    while status == _COMPLETED and step < n_steps:
+        _step(loops, params, y, h, kick, drift, H, G, ft)
+        step += 1
+        status = _classify(limits, y)
+    return status, step
+
+
+@_jit(cache=True, parallel=True)
+def _batch_kernel(
+    loops: FloatArray,
+    params: FloatArray,
+    limits: FloatArray,
+    y0s: FloatArray,
+    n_steps: int,
+    h: float,
+    kick: FloatArray,
+    drift: FloatArray,
+    status: IntArray,
+    steps: IntArray,
+    y_final: FloatArray,
+    e0: FloatArray,
+    e1: FloatArray,
+) -> None:
+    """Many flights at once, one per ``prange`` iteration (numba's thread pool)."""
+    for i in prange(y0s.shape[0]):
+        H = np.empty(3)
+        G = np.empty((3, 3))
+        y = y0s[i].copy()
+        e0[i] = _energy(loops, params, y, H, G)
+        st, n = _advance(loops, params, limits, y, n_steps, h, kick, drift)
+        status[i] = st
+        steps[i] = n
+        e1[i] = _energy(loops, params, y, H, G)
+        y_final[i] = y
+
+
+# --------------------------------------------------------------------------------------------
+# Schemes (solvers as data)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class SplittingScheme:
+    """A symmetric composition of the kick (B) and drift (A) flows.
+
+    One step of size h is ``B(b_0 h) A(a_0 h) B(b_1 h) ... A(a_(s-1) h) B(b_s h)``; it costs
+    ``s`` field evaluations (the last kick reuses the force of the next step's first).
+
+    Attributes
+    ----------
+    name : str
+        Registry key in :data:`SCHEMES`.
+    order : int
+        Order p of the method: the global error is O(h^p).
+    kick : tuple of float, length s + 1
+        Kick coefficients b_i (they sum to 1).
+    drift : tuple of float, length s
+        Drift coefficients a_i (they sum to 1).
+    reference : str
+        Where the coefficients come from.
+    """
+
+    name: str
+    order: int
+    kick: tuple[float, ...]
+    drift: tuple[float, ...]
+    reference: str
+
+    def __post_init__(self) -> None:
+        if len(self.kick) != len(self.drift) + 1:
+            raise InvalidParameterError(
+                f"kick must have one coefficient more than drift; got {len(self.kick)} and "
+                f"{len(self.drift)}."
+            )
+        for label, coeffs in (("kick", self.kick), ("drift", self.drift)):
+            if abs(math.fsum(coeffs) - 1.0) > 1e-13:
+                raise InvalidParameterError(
+                    f"{label} coefficients must sum to 1; got sum {math.fsum(coeffs)!r}."
+                )
+
+    @property
+    def evaluations(self) -> int:
+        """Field evaluations per step (the number of drifts)."""
+        return len(self.drift)
+
+
+def _symmetric(
+    half_kick: list[float], half_drift: list[float], middle: float, middle_is_kick: bool
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Mirror a half sequence of coefficients around its middle one."""
+    if middle_is_kick:
+        return tuple([*half_kick, middle, *half_kick[::-1]]), tuple(half_drift + half_drift[::-1])
+    return tuple(half_kick + half_kick[::-1]), tuple([*half_drift, middle, *half_drift[::-1]])
+
+
+def _strang() -> SplittingScheme:
+    return SplittingScheme(
+        "strang", 2, (0.5, 0.5), (1.0,), "Strang splitting, kick-drift-kick (leapfrog)"
+    )
+
+
+def _yoshida4() -> SplittingScheme:
+    # triple jump S(g1 h) S(g0 h) S(g1 h) of Strang, g1 = 1/(2 - 2^(1/3)), g0 = 1 - 2 g1
+    g1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
+    g0 = 1.0 - 2.0 * g1
+    kick = (0.5 * g1, 0.5 * (g1 + g0), 0.5 * (g0 + g1), 0.5 * g1)
+    return SplittingScheme("yoshida4", 4, kick, (g1, g0, g1), "Yoshida (1990), triple jump")
+
+
+def _blanes_moan4() -> SplittingScheme:
+    b1, b2, b3 = 0.0829844064174052, 0.396309801498368, -0.0390563049223486
+    a1, a2 = 0.245298957184271, 0.604872665711080
+    kick, drift = _symmetric(
+        [b1, b2, b3], [a1, a2, 0.5 - (a1 + a2)], 1.0 - 2.0 * (b1 + b2 + b3), middle_is_kick=True
+    )
+    return SplittingScheme(
+        "blanes-moan4", 4, kick, drift, "Blanes & Moan (2002), Table 3, SRKN_6^b"
+    )
+
+
+def _blanes_moan6() -> SplittingScheme:
+    b = [
+        0.0414649985182624,
+        0.198128671918067,
+        -0.0400061921041533,
+        0.0752539843015807,
+        -0.0115113874206879,
+    ]
+    a = [
+        0.123229775946271,
+        0.290553797799558,
+        -0.127049212625417,
+        -0.246331761062075,
+        0.357208872795928,
+    ]
+    b6 = 0.5 - math.fsum(b)
+    kick = tuple([*b, b6, b6, *b[::-1]])
+    drift = tuple([*a, 1.0 - 2.0 * math.fsum(a), *a[::-1]])
+    return SplittingScheme(
+        "blanes-moan6", 6, kick, drift, "Blanes & Moan (2002), Table 3, SRKN_11^b"
+    )
+
+
+#: The available schemes by name.
+SCHEMES: dict[str, SplittingScheme] = {
+    s.name: s for s in (_strang(), _yoshida4(), _blanes_moan4(), _blanes_moan6())
+}
+#: The scheme used for each ``order`` when no ``scheme`` is named. Blanes-Moan rather than
+#: Yoshida for order 4: at equal work (6 against 3 field evaluations per step, so Yoshida at
+#: half the step) its position error on the paper's top (spin 12, dt = 0.025) is about 1000x
+#: smaller and its energy error about 300x smaller (measured; see benchmarks/README.md).
+DEFAULT_SCHEMES: dict[int, str] = {2: "strang", 4: "blanes-moan4", 6: "blanes-moan6"}
+
+#: Samples kept by :func:`fly` when ``sample_dt`` is not given (every step up to this many).
+DEFAULT_MAX_SAMPLES = 100_000
+
+#: Default step as a fraction of the shortest time scale of the flight (see
+#: :func:`default_step`), per order.
+_STEP_FRACTION = {2: 0.1, 4: 1.0, 6: 1.5}
+
+
+# --------------------------------------------------------------------------------------------
+# Public API
+# --------------------------------------------------------------------------------------------
+
+
+_NOT_LOOPS = (
+    "the fast path supports current loops only: a CurrentLoop, or a superposition of coaxial "
+    "loops (a `sources` sequence of CurrentLoops, such as hovertop.fields.composite."
+    "Superposition, or a `loops` sequence of objects with `radius`, `center_field` and "
+    'optionally `z0`); got {got}. Use method="reference" (scipy on hovertop.dynamics.rhs) '
+    "for other sources."
+)
+
+
+def loop_table(source: object) -> FloatArray:
+    """Parameters of the coaxial current loops that make up ``source``.
+
+    Parameters
+    ----------
+    source : CurrentLoop or superposition of loops
+        One of
+
+        - a :class:`~hovertop.fields.loop.CurrentLoop` (its plane is z = 0);
+        - an object with a ``sources`` sequence whose members are themselves accepted here
+          (for example :class:`hovertop.fields.composite.Superposition` of CurrentLoops);
+        - an object with a ``loops`` sequence of ``CurrentLoop`` instances or of any objects
+          with ``radius`` (R) and ``center_field`` (H0) attributes and optionally ``z0``, the
+          height of the loop's plane (R, default 0).
+
+        All loops share the z axis.
+
+    Returns
+    -------
+    ndarray, shape (k, 3)
+        One row (radius, z0, center_field) per loop.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the source is not made of current loops (the message points to the reference path).
+    """
+    rows: list[tuple[float, float, float]] = []
+    _collect_loops(source, rows)
+    if not rows:
+        raise InvalidParameterError(
+            f"the source must contain at least one current loop; got none in {source!r}."
+        )
+    return np.array(rows, dtype=np.float64)
+
+
+def _collect_loops(source: object, rows: list[tuple[float, float, float]]) -> None:
+    if isinstance(source, CurrentLoop):
+        rows.append((source.radius, 0.0, source.center_field))
+    elif hasattr(source, "sources"):
+        for member in source.sources:
+            _collect_loops(member, rows)
+    elif hasattr(source, "loops"):
+        for item in source.loops:
+            rows.append(_loop_row(item))
+    else:
+        raise InvalidParameterError(_NOT_LOOPS.format(got=repr(source)))
+
+
+def _loop_row(item: object) -> tuple[float, float, float]:
+    """(radius, z0, center_field) of one element of a ``loops`` sequence."""
+    if isinstance(item, CurrentLoop):
+        return item.radius, 0.0, item.center_field
+    try:
+        radius = require_positive("radius", getattr(item, "radius"), "R")  # noqa: B009
+        center = float(getattr(item, "center_field"))  # noqa: B009
+        z0 = float(getattr(item, "z0", 0.0))
+    except (AttributeError, TypeError) as exc:
+        raise InvalidParameterError(_NOT_LOOPS.format(got=repr(item))) from exc
+    if not (math.isfinite(center) and math.isfinite(z0)) or center == 0.0:
+        raise InvalidParameterError(
+            "a loop's center_field must be finite and non-zero (H0) and its z0 finite (R); "
+            f"got center_field {center!r} and z0 {z0!r}."
+        )
+    return radius, z0, center
+
+
+def compiled_field(source: object, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Field and gradient of a loop source from the compiled kernel (the fast path's field).
+
+    Parameters
+    ----------
+    source : CurrentLoop or superposition of loops
+        See :func:`loop_table`.
+    points : array_like, shape (n, 3) or (3,)
+        Cartesian points, units of R.
+
+    Returns
+    -------
+    H : ndarray, shape (n, 3)
+        Field, units of H0.
+    G : ndarray, shape (n, 3, 3)
+        Gradient ``G[k, i, j] = dH_i/dx_j``, units of H0/R.
+
+    Notes
+    -----
+    Same formulas and regions as :class:`~hovertop.fields.loop.CurrentLoop` (on-axis series
+    for rho < 0.25 sqrt(1 + z^2) in loop units, elliptic integrals by the AGM elsewhere); they
+    agree to ~1e-14 relative.
+    """
+    loops = loop_table(source)
+    pts = require_finite_array("points", points, "R")
+    if pts.ndim == 1 and pts.shape == (3,):
+        pts = pts[np.newaxis, :]
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise InvalidParameterError(
+            f"points must have shape (n, 3) (Cartesian points); got shape {pts.shape}."
+        )
+    H = np.empty((pts.shape[0], 3))
+    G = np.empty((pts.shape[0], 3, 3))
+    _field_many(loops, np.ascontiguousarray(pts), H, G)
+    return H, G
+
+
+def _params(system: System) -> FloatArray:
+    top = system.top
+    if top.I1 <= 0.0:  # System already refuses these; kept for objects built around it
+        raise InvalidParameterError(f"I1 must be > 0 (units of m0 R^2); got {top.I1!r}.")
+    g = system.gravity
+    return np.array([top.mass, top.moment, top.I1, top.I3, g[0], g[1], g[2]])
+
+
+def compiled_energy(system: System, y: ArrayLike) -> FloatArray:
+    """Total energy of states, compiled (same formula as :func:`hovertop.dynamics.energy`).
+
+    Parameters
+    ----------
+    system : System
+        Loop source (see :func:`loop_table`) and top.
+    y : array_like, shape (13,) or (k, 13)
+        States.
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        Energy, units of m0 g R (shape (1,) for a single state).
+    """
+    states = _states("y", y)
+    if not isinstance(system, System):
+        raise InvalidParameterError(f"system must be a hovertop.dynamics.System; got {system!r}.")
+    loops = loop_table(system.source)
+    params = _params(system)
+    H = np.empty(3)
+    G = np.empty((3, 3))
+    return np.array([_energy(loops, params, s, H, G) for s in states])
+
+
+def default_step(system: System, y0: ArrayLike, order: int = 4) -> float:
+    """Default step for ``order``: a fraction of the fastest time scale of the flight.
+
+    Parameters
+    ----------
+    system : System
+    y0 : array_like, shape (13,)
+        Initial state (its angular momentum and position set the rates).
+    order : int
+        2, 4 or 6.
+
+    Returns
+    -------
+    float
+        Step, units of sqrt(R/g).
+
+    Notes
+    -----
+    The rates considered, at the initial state, are the nutation ``|L| / I1``, the libration of
+    the axis in the field ``sqrt(mu |H| / I1)``, the slow precession ``mu |H| / |L|``, the
+    oscillation of the centre ``sqrt(mu |grad H| / m)`` and gravity (1). The step is
+    ``fraction / max(rates)`` with the fraction 0.1, 1.0 and 1.5 for orders 2, 4 and 6.
+
+    The nutation is solved exactly by the drift, but it still sets the error through the
+    kicks: the error of the splitting grows quickly once ``|L| dt / I1`` exceeds ~1 and the
+    composition becomes unstable near ``|L| dt / I1 ~ 2 pi``. For the paper's disk top at
+    spin 12 (nutation 24 sqrt(g/R)) the order-4 default is dt = 1/24 ~ 0.042; the position error
+    is then ~1e-8 R after a few time units and the relative energy error ~1e-12 (measured over
+    5000 time units, see benchmarks/README.md).
+    """
+    order_ = _require_order(order)
+    state = _states("y0", y0)
+    if state.shape[0] != 1:
+        raise InvalidParameterError(f"y0 must have shape (13,); got shape {np.shape(y0)}.")
+    return _default_step(system, state, order_)
+
+
+def _default_step(system: System, states: FloatArray, order: int) -> float:
+    """The smallest default step over the states (k, 13)."""
+    top = system.top
+    H, G = compiled_field(system.source, states[:, 0:3])
+    L = np.linalg.norm(states[:, 10:13], axis=1)
+    h_norm = np.linalg.norm(H, axis=1)
+    g_norm = np.linalg.norm(G, axis=(1, 2))
+    precession = np.divide(top.moment * h_norm, L, out=np.zeros_like(L), where=L > 0)
+    rates = np.stack(
+        [
+            L / top.I1,  # nutation
+            np.sqrt(top.moment * h_norm / top.I1),  # libration of the axis (no spin)
+            precession,  # slow precession
+            np.sqrt(top.moment * g_norm / top.mass),  # oscillation of the centre
+            np.ones_like(L),  # gravity: the time unit sqrt(R/g)
+        ]
+    )
+    return float(_STEP_FRACTION[order] / np.max(rates))
+
+
+@dataclass(frozen=True, slots=True)
+class FastFlight:
+    """One flight from :func:`fly`: samples, how it ended, and its conservation figures.
+
+    Attributes
+    ----------
+    t : ndarray, shape (k,)
+        Sample times, units of sqrt(R/g) (0 first, ``t_final`` last).
+    y : ndarray, shape (k, 13)
+        States at ``t`` (layout of :mod:`hovertop.dynamics`).
+    energy : ndarray, shape (k,)
+        Total energy at ``t``, units of m0 g R.
+    jz : ndarray, shape (k,)
+        Vertical angular momentum J_z = m (r x v)_z + L_z at ``t``, units of m0 sqrt(g R^3).
+    status : int
+        COMPLETED (0: reached ``t_end``), FELL (1), FLIPPED (2) or ESCAPED (3).
+    t_final : float
+        Time the flight ended (``t_end``, or the first step at which a limit was crossed).
+    steps : int
+        Steps taken.
+    dt : float
+        Step used, units of sqrt(R/g) (the last step may be shorter, see :func:`fly`).
+    order : int
+        Order of the scheme.
+    scheme : str
+        Name of the scheme in :data:`SCHEMES`.
+    """
+
+    t: FloatArray
+    y: FloatArray
+    energy: FloatArray
+    jz: FloatArray
+    status: int
+    t_final: float
+    steps: int
+    dt: float
+    order: int
+    scheme: str
+
+    @property
+    def status_name(self) -> str:
+        """ "completed", "fell", "flipped" or "escaped"."""
+        return STATUS_NAMES[self.status]
+
+    @property
+    def energy_drift(self) -> float:
+        """max |E(t) - E(0)| / |E(0)| over the samples (absolute if E(0) = 0)."""
+        return _relative_max(self.energy)
+
+    @property
+    def jz_drift(self) -> float:
+        """max |J_z(t) - J_z(0)| over the samples, units of m0 sqrt(g R^3)."""
+        return float(np.max(np.abs(self.jz - self.jz[0])))
+
+
+@dataclass(frozen=True, slots=True)
+class BatchFlights:
+    """Many flights from :func:`fly_batch` (final states only).
+
+    Attributes
+    ----------
+    status : ndarray of int, shape (k,)
+        Status code of each flight (see :data:`hovertop.dynamics.STATUS_NAMES`).
+    t_final : ndarray, shape (k,)
+        Time each flight ended, units of sqrt(R/g).
+    y_final : ndarray, shape (k, 13)
+        Final states.
+    energy_drift : ndarray, shape (k,)
+        Signed relative energy change (E(t_final) - E(0)) / |E(0)| (absolute if E(0) = 0).
+    jz_drift : ndarray, shape (k,)
+        J_z(t_final) - J_z(0), units of m0 sqrt(g R^3).
+    steps : ndarray of int, shape (k,)
+        Steps taken by each flight.
+    dt : float
+        Step used, units of sqrt(R/g).
+    order : int
+    scheme : str
+    threads : int
+        numba threads used.
+    """
+
+    status: IntArray
+    t_final: FloatArray
+    y_final: FloatArray
+    energy_drift: FloatArray
+    jz_drift: FloatArray
+    steps: IntArray
+    dt: float
+    order: int
+    scheme: str
+    threads: int
+
+    @property
+    def status_names(self) -> list[str]:
+        """Status name of each flight."""
+        return [STATUS_NAMES[int(s)] for s in self.status]
+
+    def counts(self) -> dict[str, int]:
+        """How many flights ended with each status, by name."""
+        return {name: int(np.sum(self.status == code)) for code, name in STATUS_NAMES.items()}
+
+
+def _relative_max(energy: FloatArray) -> float:
+    scale = abs(float(energy[0]))
+    diff = float(np.max(np.abs(energy - energy[0])))
+    return diff / scale if scale > 0 else diff
+
+
+def _states(name: str, y: ArrayLike) -> FloatArray:
+    """States as a finite (k, 13) float array with unit quaternions."""
+    array = require_finite_array(name, y)
+    if array.ndim == 1:
+        array = array[np.newaxis, :]
+    if array.ndim != 2 or array.shape[1] != STATE_SIZE:
+        raise InvalidParameterError(
+            f"{name} must have shape ({STATE_SIZE},) or (k, {STATE_SIZE}) (state vectors: r, v, "
+            f"quaternion, L); got shape {np.shape(y)}."
+        )
+    norms = np.linalg.norm(array[:, 6:10], axis=1)
+    if np.any(norms == 0.0):
+        raise InvalidParameterError(
+            f"{name} must have a non-zero quaternion (entries 6:10); got {array[norms == 0][0]!r}."
+        )
+    out = np.array(array, dtype=np.float64, order="C")
+    out[:, 6:10] /= norms[:, np.newaxis]
+    return out
+
+
+def _require_order(order: object) -> int:
+    if isinstance(order, bool) or not isinstance(order, int | np.integer) or order not in (2, 4, 6):
+        raise InvalidParameterError(f"order must be one of 2, 4, 6; got {order!r}.")
+    return int(order)
+
+
+def _resolve_scheme(order: int | None, scheme: str | None) -> SplittingScheme:
+    if scheme is None:
+        return SCHEMES[DEFAULT_SCHEMES[_require_order(4 if order is None else order)]]
+    if scheme not in SCHEMES:
+        raise InvalidParameterError(f"scheme must be one of {sorted(SCHEMES)}; got {scheme!r}.")
+    chosen = SCHEMES[scheme]
+    if order is not None and _require_order(order) != chosen.order:
+        raise InvalidParameterError(
+            f"order must match scheme {scheme!r} (order {chosen.order}); got {order!r}. Leave "
+            "order out when naming a scheme."
+        )
+    return chosen
+
+
+def _setup(
+    system: System,
+    t_end: float,
+    dt: float | None,
+    order: int | None,
+    scheme: str | None,
+    limits: FlightLimits,
+    states: FloatArray,
+) -> tuple[
+    FloatArray, FloatArray, FloatArray, SplittingScheme, float, float, FloatArray, FloatArray
+]:
+    """Checked inputs: loops, params, limits, scheme, t_end, requested step, kick, drift."""
+    if not isinstance(system, System):
+        raise InvalidParameterError(f"system must be a hovertop.dynamics.System; got {system!r}.")
+    if not isinstance(limits, FlightLimits):
+        raise InvalidParameterError(
+            f"limits must be a hovertop.dynamics.FlightLimits; got {limits!r}."
+        )
+    loops = loop_table(system.source)
+    params = _params(system)
+    t_end_ = require_positive("t_end", t_end, "sqrt(R/g)")
+    chosen = _resolve_scheme(order, scheme)
+    step = (
+        _default_step(system, states, chosen.order)
+        if dt is None
+        else require_positive("dt", dt, "sqrt(R/g)")
+    )
+    limit_array = np.array([limits.floor, limits.ceiling, limits.escape_radius, limits.flip_cos])
+    return (
+        loops,
+        params,
+        limit_array,
+        chosen,
+        t_end_,
+        step,
+        np.array(chosen.kick),
+        np.array(chosen.drift),
+    )
+
+
+def _whole_steps(interval: float, step: float) -> int:
+    """Steps of size <= ``step`` that fill ``interval`` (rounding noise ignored)."""
+    return max(1, math.ceil(interval / step * (1.0 - 1e-12)))
+
+
+def fly(
+    system: System,
+    y0: ArrayLike,
+    t_end: float,
+    *,
+    dt: float | None = None,
+    order: int | None = None,
+    scheme: str | None = None,
+    sample_dt: float | None = None,
+    max_samples: int = DEFAULT_MAX_SAMPLES,
+    limits: FlightLimits | None = None,
+) -> FastFlight:
+    """Fly the top from ``y0`` for ``t_end`` with the compiled symplectic splitting.
+
+    Parameters
+    ----------
+    system : System
+        Source (a :class:`~hovertop.fields.loop.CurrentLoop` or a superposition of coaxial
+        loops, see :func:`loop_table`), top and tilt.
+    y0 : array_like, shape (13,)
+        Initial state (layout of :mod:`hovertop.dynamics`; the quaternion is normalised).
+    t_end : float
+        Duration, units of sqrt(R/g) (> 0).
+    dt : float, optional
+        Largest step, units of sqrt(R/g) (> 0). Default :func:`default_step` for the scheme's
+        order. It is reduced so that a whole number of steps fills ``t_end`` or, when
+        ``sample_dt`` is given, ``sample_dt`` (then the last step is shortened to end at
+        ``t_end``); :attr:`FastFlight.dt` is the step used.
+    order : {2, 4, 6}, optional
+        Order of the scheme (default 4); selects :data:`DEFAULT_SCHEMES` ``[order]``.
+    scheme : str, optional
+        A scheme of :data:`SCHEMES` by name, instead of ``order``.
+    sample_dt : float, optional
+        Interval between kept samples, units of sqrt(R/g) (> 0): samples at exact multiples
+        of it, and at the end. Default: every step, but at most ``max_samples`` samples after
+        t = 0 (every ``ceil(steps / max_samples)``-th step).
+    max_samples : int
+        Cap on the samples kept when ``sample_dt`` is not given (>= 1).
+    limits : FlightLimits, optional
+        Where the flight ends early (default ``FlightLimits()``), checked after every step.
+
+    Returns
+    -------
+    FastFlight
+        Samples at 0, every sample interval and at the end (``t_final``), the status, and the
+        energy and J_z at every sample.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a source that is not made of current loops, or bad inputs.
+
+    Notes
+    -----
+    The first call compiles the kernels (several seconds; cached on disk afterwards). The
+    global error is O(dt^order); the energy error stays bounded (no secular drift) and J_z is
+    conserved to rounding when the base is not tilted.
+
+    Examples
+    --------
+    >>> from hovertop import CurrentLoop, Top, equilibrium_mass
+    >>> from hovertop.dynamics import System, initial_state
+    >>> loop = CurrentLoop()
+    >>> top = Top.disk(mass=equilibrium_mass(loop, 0.55), radius=0.25)
+    >>> flight = fly(System(loop, top), initial_state(top, [0.01, 0, 0.55], spin=12.0), 10.0)
+    >>> flight.status_name, flight.energy_drift < 1e-8
+    ('completed', True)
+    """
+    state = _states("y0", y0)
+    if state.shape[0] != 1:
+        raise InvalidParameterError(f"y0 must have shape (13,); got shape {np.shape(y0)}.")
+    limits_ = FlightLimits() if limits is None else limits
+    loops, params, lim, chosen, t_total, step, kick, drift = _setup(
+        system, t_end, dt, order, scheme, limits_, state
+    )
+    if sample_dt is None:
+        if isinstance(max_samples, bool) or not isinstance(max_samples, int) or max_samples < 1:
+            raise InvalidParameterError(
+                f"max_samples must be an integer >= 1; got {max_samples!r}."
+            )
+        n_steps = _whole_steps(t_total, step)
+        h = t_total / n_steps
+        stride = max(1, math.ceil(n_steps / max_samples))
+    else:
+        interval = require_positive("sample_dt", sample_dt, "sqrt(R/g)")
+        stride = _whole_steps(interval, step)
+        h = interval / stride
+        n_steps = _whole_steps(t_total, h)
+    capacity = n_steps // stride + 2
+    out_t = np.empty(capacity)
+    out_y = np.empty((capacity, STATE_SIZE))
+    out_e = np.empty(capacity)
+    out_jz = np.empty(capacity)
+    status, steps, k = _fly_kernel(
+        loops,
+        params,
+        lim,
+        state[0],
+        n_steps,
+        h,
+        t_total,
+        kick,
+        drift,
+        stride,
+        out_t,
+        out_y,
+        out_e,
+        out_jz,
+    )
+    return FastFlight(
+        t=out_t[:k].copy(),
+        y=out_y[:k].copy(),
+        energy=out_e[:k].copy(),
+        jz=out_jz[:k].copy(),
+        status=int(status),
+        t_final=float(out_t[k - 1]),
+        steps=int(steps),
+        dt=h,
+        order=chosen.order,
+        scheme=chosen.name,
+    )
+
+
+def fly_batch(
+    system: System,
+    y0s: ArrayLike,
+    t_end: float,
+    *,
+    dt: float | None = None,
+    order: int | None = None,
+    scheme: str | None = None,
+    limits: FlightLimits | None = None,
+    threads: int | None = None,
+) -> BatchFlights:
+    """Fly many launches of the same top at once, in parallel over numba's threads.
+
+    Parameters
+    ----------
+    system : System
+        As for :func:`fly`.
+    y0s : array_like, shape (k, 13)
+        Initial states, one per flight.
+    t_end : float
+        Duration of every flight, units of sqrt(R/g) (> 0).
+    dt : float, optional
+        Largest common step, units of sqrt(R/g), reduced so that a whole number of steps
+        fills ``t_end``. Default: the smallest :func:`default_step` of the initial states.
+    order, scheme : optional
+        As for :func:`fly`.
+    limits : FlightLimits, optional
+        As for :func:`fly`.
+    threads : int, optional
+        numba threads for this call (1 .. ``NUMBA_NUM_THREADS``); default the
+        current ``numba.get_num_threads()`` (all cores unless lowered with
+        ``numba.set_num_threads`` or the ``NUMBA_NUM_THREADS`` environment variable).
+
+    Returns
+    -------
+    BatchFlights
+        Final state, status, end time and energy/J_z change of each flight.
+
+    Notes
+    -----
+    Each flight is integrated exactly as :func:`fly` would (same step and scheme), so the final
+    states agree with individual flights to rounding. Flights are handed to the threads in
+    small chunks, so flights that end early do not leave a thread idle.
+    """
+    states = _states("y0s", y0s)
+    limits_ = FlightLimits() if limits is None else limits
+    loops, params, lim, chosen, t_total, step, kick, drift = _setup(
+        system, t_end, dt, order, scheme, limits_, states
+    )
+    n_steps = _whole_steps(t_total, step)
+    h = t_total / n_steps
+    n_threads = numba.get_num_threads() if threads is None else threads
+    if (
+        isinstance(n_threads, bool)
+        or not isinstance(n_threads, int)
+        or not 1 <= n_threads <= _MAX_THREADS
+    ):
+        raise InvalidParameterError(
+            f"threads must be an integer in [1, {_MAX_THREADS}]; got {threads!r}."
+        )
+    k = states.shape[0]
+    status = np.empty(k, dtype=np.int64)
+    steps = np.empty(k, dtype=np.int64)
+    y_final = np.empty((k, STATE_SIZE))
+    e0 = np.empty(k)
+    e1 = np.empty(k)
+    previous = numba.get_num_threads()
+    numba.set_num_threads(n_threads)
+    try:
+        with numba.parallel_chunksize(max(1, min(16, k // (8 * n_threads)))):
+            _batch_kernel(
+                loops, params, lim, states, n_steps, h, kick, drift, status, steps, y_final, e0, e1
+            )
+    finally:
+        numba.set_num_threads(previous)
+    scale = np.abs(e0)
+    de = e1 - e0
+    energy_drift = np.divide(de, scale, out=de.copy(), where=scale > 0)
+    jz0 = params[0] * (states[:, 0] * states[:, 4] - states[:, 1] * states[:, 3]) + states[:, 12]
+    jz1 = (
+        params[0] * (y_final[:, 0] * y_final[:, 4] - y_final[:, 1] * y_final[:, 3]) + y_final[:, 12]
+    )
+    return BatchFlights(
+        status=status,
+        t_final=np.asarray(steps * h, dtype=np.float64),
+        y_final=y_final,
+        energy_drift=energy_drift,
+        jz_drift=jz1 - jz0,
+        steps=steps,
+        dt=h,
+        order=chosen.order,
+        scheme=chosen.name,
+        threads=n_threads,
+    )
