@@ -6,13 +6,15 @@ closed forms.
 
 Accuracy. A central difference with step h has error ``c1 h^2 + c2 h^4 + ...`` (only even
 powers). With ``levels`` steps ``h, h/2, ..., h/2^(levels-1)``, Richardson's tableau removes
-the first ``levels - 1`` of these terms, so the truncation error is ``O((h/d)^(2 levels))``
-relative, where d is the distance to the nearest singularity of the function (for a field:
-the distance to the source). Rounding adds about ``eps |f| d / h`` (amplified by the tableau
-by a factor below 2 for the first derivative, below 4 for the second). With the defaults
-below (h = 1e-3 of the source's size, 3 levels) a field at a distance d >= 0.1 of the source
-size has first derivatives accurate to about 1e-12 relative and second derivatives to
-about 1e-9 relative; closer to the source, the error grows like (h/d)^6 and eps d/h.
+the first ``levels - 1`` of these terms, so the truncation error is about
+``(h/d)^(2 levels) |f|/d``, where d is the distance to the nearest singularity of the function
+(for a field: the distance to the source). Rounding adds about ``delta / h`` to a first
+derivative and ``delta / h^2`` to a second, where delta is the absolute error of f itself
+(eps |f| at best; ~1e-13 |f| for the closed-form fields here), amplified by the tableau by a
+factor below 2. With the defaults below (h = 1e-3 of the source's size L, 3 levels) and a
+field accurate to 1e-13, a gradient at d >= 0.1 L is accurate to about 1e-10 |B|/L (measured:
+<= 5e-10 relative to |G| over the magnets of ``tests/test_magnets.py``; 3e-11 relative at a
+larger step, h = 1e-2 L, where truncation is still negligible at d >= 0.3 L).
 
 Steps are made exactly representable at each point, ``h = (x + h) - x`` (galpy's trick), so
 the difference quotient divides by the step actually taken.

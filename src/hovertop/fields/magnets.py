@@ -18,8 +18,9 @@ cylinder) or in any common unit (a cuboid), and the field is in units of J.
 Accuracy (measured in ``tests/test_magnets.py``): fields agree with magpylib 6.3 to <= 4e-13
 relative within 1.5 source sizes, inside the magnets too; on-axis derivatives of orders 0..12
 agree with Cauchy's integral formula to ~1e-14 of their natural scale; closed-form gradients
-agree with Richardson differences of the field to the differences' own accuracy (~4e-10 at
-0.1 size from edges, ~1e-12 further out) and are exactly symmetric and traceless. Far away
+agree with Richardson differences of the field to the differences' own accuracy (<= 5e-10
+relative, set by the field's rounding divided by the step, see ``_numdiff``) and are exactly
+symmetric and traceless. Far away
 the closed forms subtract nearly equal face and corner terms and lose digits like
 eps (r/size)^3 (about 1e-10 at 100 sizes), as magpylib's do. Points on a magnet's edges or
 lateral surface, or on a coil's wire, give non-finite values.
@@ -1014,8 +1015,8 @@ class DipoleRing(_SIMethods):
     References
     ----------
     R. F. Gans, T. B. Jones and M. Washizu, "Dynamics of the Levitron", J. Phys. D: Appl.
-    Phys. 31, 671 (1998), doi:10.1088/0022-3727/31/6/015 (base model as cited by the project
-    issue; check the paper's own base geometry before quoting it).
+    Phys. 31, 671 (1998), as cited by the project issue for this base model; the citation
+    (title, DOI) and the paper's own base geometry are not yet checked against the source.
     """
 
     count: int
@@ -1199,9 +1200,11 @@ class MagpylibSource(_SIMethods):
     Notes
     -----
     magpylib gives no gradients, so ``gradient_si`` uses Richardson-extrapolated central
-    differences (:mod:`hovertop.fields._numdiff`, 3 levels, 18 field calls): about 1e-12
-    relative at distances above 0.1 ``size_m`` from the source, worse closer in (the error
-    grows like (h/d)^6 and eps d/h). Use the closed-form classes where one fits.
+    differences (:mod:`hovertop.fields._numdiff`, 3 levels, 18 field calls): about
+    1e-10 |B|/size_m at distances above 0.1 ``size_m`` from the source (measured 4e-11
+    relative against the closed-form cylinder), limited by the rounding of magpylib's field
+    divided by the step; closer in, the truncation error grows like (h/d)^6. Use the
+    closed-form classes where one fits.
     """
 
     source: Any

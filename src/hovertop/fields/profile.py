@@ -314,9 +314,9 @@ class ProfileFit:
     Anderson, *Model Selection and Multimodel Inference*, 2nd ed., Springer 2002, Sec. 4.2),
     and its covariance is that of the mixture, ``sum w_d [C_d + (c_d - c)(c_d - c)^T]``:
     the spread between degrees carries the uncertainty of the polynomial model itself, which
-    a single degree chosen by a criterion would leave out (its bias in B'' reached two
-    sigma in tests). B, B', B'' are linear in the coefficients, so their uncertainties
-    follow exactly.
+    a single degree chosen by a criterion would leave out (with the degree chosen by BIC, the
+    bias in B'' reached 1.7 sigma in the same tests). B, B', B'' are linear in the
+    coefficients, so their uncertainties follow exactly.
     """
 
     profile: AxialProfile
@@ -429,8 +429,8 @@ def fit_axial_profile(
     ``n ln(RSS/n) + ...`` with K = degree + 2 without (the noise is a parameter too); the
     weights are ``exp(-AICc/2)``, normalised. See :class:`ProfileFit` for the covariance.
     Tested on synthetic Hall-probe data from a cylinder magnet (noise 0.1 and 1 mT): the
-    errors of B, B', B'' divided by their stated uncertainties have a spread of 0.7 to 1.1
-    and a mean below 0.6 in size, and more than 90 % lie within 2 sigma. Derivatives are least
+    errors of B, B', B'' divided by their stated uncertainties have a spread of 0.6 to 1.1
+    and a mean below 0.5 in size, and more than 90 % lie within 2 sigma. Derivatives are least
     certain near the ends of the measured range: measure well beyond the hover height on
     both sides.
 
