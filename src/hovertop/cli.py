@@ -574,6 +574,152 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# hovertop design
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_design(args: argparse.Namespace) -> int:
+    from hovertop.design import analyse, load_design
+
+    design = load_design(args.file)
+
+    def progress(message: str) -> None:
+        if not args.json:
+            print(f"[hovertop design] {message} ...", file=sys.stderr, flush=True)
+
+    report = analyse(design, progress)
+    doc = report.as_json()
+    if args.out:
+        doc["files"] = _write_design(args.out, report)
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2))
+        return 0
+    print(f"Design: {doc['name']}")
+    print(f"  base: {doc['base']}")
+    print(f"  top:  {doc['top']}, {doc['top_mass_g']:.4g} g")
+    heights = ", ".join(
+        f"{h * 1e3:.4g} mm ({'stable' if ok else 'vertically unstable'})"
+        for h, ok in zip(doc["hover_heights_m"], doc["vertically_stable"], strict=True)
+    )
+    print(f"  equilibria on the axis: {heights}")
+    print(f"  hover height: {doc['hover_height_m'] * 1e3:.4g} mm")
+    if doc.get("note"):
+        print(f"  note: {doc['note']}")
+    if not doc["spin_window_rpm"]:
+        print("  no spin is stable at this height (see the mass window and washers below)")
+    for (lo, hi), (lo_r, hi_r), (lo_s, hi_s) in zip(
+        doc["spin_window_rpm"], doc["spin_window_rad_s"], doc["spin_window_rps"], strict=True
+    ):
+        print(
+            f"  spin window: {lo:.0f} to {hi:.0f} rpm  ({lo_r:.1f} to {hi_r:.1f} rad/s, "
+            f"{lo_s:.2f} to {hi_s:.2f} rps)"
+        )
+    ref = doc.get("reference")
+    if ref:
+        lo_m, hi_m = ref["measured_spin_limits_rad_s"]
+        print(f"  measured spin limits (reference): {lo_m:g} to {hi_m:g} rad/s")
+    print(
+        f"  vertical mode {doc['vertical_Hz']:.3g} Hz; adiabatic lateral mode "
+        f"{_format(doc['lateral_adiabatic_Hz'], 3)} Hz"
+    )
+    if doc["mode_frequencies_Hz"]:
+        modes = ", ".join(
+            f"{f:+.3g} Hz ({lab})"
+            for f, lab in zip(doc["mode_frequencies_Hz"], doc["mode_labels"], strict=True)
+        )
+        print(f"  modes at {doc['mode_spin_rpm']:.0f} rpm: {modes}")
+    lo_g, hi_g = doc["mass_window_g"]
+    print(
+        f"  mass window: {lo_g:.3f} to {hi_g:.3f} g (tolerance "
+        f"{doc['mass_tolerance_percent']:.2f} %, Eq. 19)"
+    )
+    w = doc["washers"]
+    print(
+        f"  washers of {w['washer_mass_g']:g} g: {w['advice']} (mass then "
+        f"{w['mass_after_g']:.3f} g; window middle {w['window_middle_g']:.3f} g)"
+    )
+    temp = doc.get("temperature", {})
+    if "error" in temp:
+        print(f"  temperature: {temp['error']}")
+    elif temp:
+        print(
+            f"  per +1 K: lift {temp['lift_percent_per_K']:+.2f} %, mass window "
+            f"{temp['mass_window_g_per_K'][0]:+.3f} / {temp['mass_window_g_per_K'][1]:+.3f} g,"
+            f" hover height {temp['hover_height_mm_per_K']:+.3f} mm"
+        )
+        for lo_k, hi_k in temp["spin_window_rpm_per_K"]:
+            print(f"             spin window edges {lo_k:+.2f} / {hi_k:+.2f} rpm")
+    fs = doc.get("finite_size")
+    if fs:
+        print(
+            f"  finite top magnet vs point dipole: lift {fs['lift_change_percent']:+.2f} % at "
+            "the same height",
+            end="",
+        )
+        if "hover_height_m_finite" in fs:
+            windows = (
+                ", ".join(f"{lo:.0f}-{hi:.0f} rpm" for lo, hi in fs["spin_window_rpm_finite"])
+                or "none"
+            )
+            print(f"; hovers at {fs['hover_height_m_finite'] * 1e3:.4g} mm, spin window {windows}")
+        else:
+            print(f"; {fs.get('error', '')}")
+    tilt = doc.get("tilt")
+    if tilt:
+        closing = tilt["closing_tilt_deg"]
+        print(
+            "  base tilt that closes the mass window: "
+            + ("beyond 5 deg" if closing is None else f"{closing:.3f} deg")
+            + f" (spin {tilt['spin_rpm']:.0f} rpm)"
+        )
+    full = doc.get("full_model")
+    if full:
+        windows = ", ".join(f"{lo:.0f}-{hi:.0f} rpm" for lo, hi in full["spin_window_rpm"])
+        print(f"  full-model linearisation (no axial symmetry): spin window {windows or 'none'}")
+    if args.out:
+        print(f"  wrote {', '.join(doc['files'])} to {args.out}")
+    return 0
+
+
+def _json_safe(value: Any) -> Any:
+    """Replace non-finite floats by None so the output is strict JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def _write_design(out_dir: str, report: Any) -> list[str]:
+    """Figures of a design in SI units and its JSON summary."""
+    from hovertop import plots
+    from hovertop.design import mode_curves_si, region_si
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidParameterError(
+            f"--out must be a folder that can be created; got {out_dir!r} ({exc.strerror})."
+        ) from None
+    files = []
+    curves = mode_curves_si(report)
+    if curves is not None:
+        plots.save(plots.plot_design_modes(curves), str(out / "modes_rpm.png"))
+        files.append("modes_rpm.png")
+    region = region_si(report)
+    plots.save(plots.plot_design_region(region), str(out / "stability_region_rpm_mm.png"))
+    plots.save(plots.plot_design_region(region, against="mass"), str(out / "mass_window_g.png"))
+    files += ["stability_region_rpm_mm.png", "mass_window_g.png"]
+    with (out / "design.json").open("w") as fh:
+        json.dump(_json_safe(report.as_json()), fh, indent=2)
+    files.append("design.json")
+    return files
+
+
+# --------------------------------------------------------------------------------------------
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -680,6 +826,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     tl.add_argument("--json", action="store_true", help="print JSON instead of text")
     tl.set_defaults(func=_cmd_tilt)
+
+    dz = sub.add_parser(
+        "design",
+        help="a real base and top in SI units, from a TOML file (see examples/)",
+    )
+    dz.add_argument("file", metavar="FILE.toml", help="the design file")
+    dz.add_argument("--out", metavar="DIR", help="write figures (SI units) and design.json")
+    dz.add_argument("--json", action="store_true", help="print JSON instead of text")
+    dz.set_defaults(func=_cmd_design)
     return parser
 
 

@@ -377,15 +377,17 @@ def stable_at_mass(
     return linear_modes(system, spin, eq).stable
 
 
-def default_mass_range(source: object, shape: Top) -> tuple[float, float]:
+def default_mass_range(
+    source: object, shape: Top, fixed_inertia: bool = False
+) -> tuple[float, float]:
     """Masses to scan (m0): the untilted mass window of the linear theory, widened by 1 %.
 
     A tilt only shrinks the window in the cases studied, so this bracket contains it; pass an
     explicit ``mass_range`` otherwise.
     """
-    from hovertop.region import mass_window
+    from hovertop.region import FixedInertia, mass_window
 
-    window = mass_window(source, shape)  # type: ignore[arg-type]
+    window = mass_window(source, FixedInertia(shape) if fixed_inertia else shape)  # type: ignore[arg-type]
     return 0.99 * window.lower, min(1.01 * window.upper, _max_lift(source))
 
 
@@ -415,7 +417,9 @@ def mass_window_at_spin(
     """
     require_real("spin", spin, "sqrt(g/R)")
     require_real("tilt_deg", tilt_deg, "deg")
-    lo, hi = mass_range if mass_range is not None else default_mass_range(source, shape)
+    lo, hi = (
+        mass_range if mass_range is not None else default_mass_range(source, shape, fixed_inertia)
+    )
     masses = np.linspace(lo, hi, n_scan)
 
     def test(m: float) -> bool:
@@ -449,7 +453,7 @@ def tilt_scan(
 ) -> list[TiltRow]:
     """Mass window (m0) at each tilt (degrees), each scan bracketed by the previous window."""
     rows: list[TiltRow] = []
-    bracket = default_mass_range(source, shape)
+    bracket = default_mass_range(source, shape, fixed_inertia)
     for i, tilt in enumerate(np.asarray(tilts_deg, dtype=float)):
         row = mass_window_at_spin(
             source, shape, spin, float(tilt), mass_range=bracket, fixed_inertia=fixed_inertia
@@ -477,7 +481,7 @@ def closing_tilt(
     one (widened by its own width), so the narrowing window stays resolved. The last step is
     bisected to ``atol`` degrees.
     """
-    bracket = default_mass_range(source, shape)
+    bracket = default_mass_range(source, shape, fixed_inertia)
     row = mass_window_at_spin(
         source, shape, spin, 0.0, mass_range=bracket, fixed_inertia=fixed_inertia, rtol=1e-7
     )

@@ -260,7 +260,10 @@ def mode_curves(height: float, loop: CurrentLoop | None = None, n: int = 4001) -
     top = paper_top(height, loop)
     field = loop.axial_field(height)
     c = secular_coefficients(top, field)
-    omega = np.concatenate([-np.geomspace(3.0, 1e-3, n // 4), np.geomspace(1e-3, 80.0, n)])
+    # NaN between the two senses of rotation so that the curves are not joined through 0
+    omega = np.concatenate(
+        [-np.geomspace(3.0, 1e-3, n // 4), [np.nan], np.geomspace(1e-3, 80.0, n)]
+    )
     spin = spin_of_frequency(c, omega)
     hom = secular_coefficients(top, AxialField(H=field.H, dH=0.0, d2H=0.0))
     omega_h = np.geomspace(1e-2, 80.0, n)

@@ -151,7 +151,14 @@ def plot_stability_region(
             )
     ax.set_xlabel(xlabel)
     ax.set_ylabel(SPIN_LABEL)
-    ax.set_ylim(0.0, 1.15 * float(np.nanmax(maximum)) if np.any(~np.isnan(maximum)) else 30.0)
+    finite_upper = windows[:, :, 1][np.isfinite(windows[:, :, 1])]
+    if finite_upper.size:
+        top = float(np.max(finite_upper))
+    elif np.any(np.isfinite(maximum)):
+        top = float(np.nanmax(maximum[np.isfinite(maximum)]))
+    else:
+        top = 30.0
+    ax.set_ylim(0.0, 1.3 * top)
     ax.legend(fontsize=8, loc="upper left")
     return ax
 
@@ -246,4 +253,42 @@ def plot_flight(
     fig.suptitle(
         f"flight: {status} at t = {getattr(traj, 't_survived', float('nan')):.4g}", fontsize=10
     )
+    return fig
+
+
+def plot_design_modes(curves: Mapping[str, FloatArray], ax: Axes | None = None) -> Figure:
+    """Mode frequencies (Hz) against spin (rpm) of a real design, window shaded (SI units)."""
+    fig, axes = new_figure()
+    ax = axes[0]
+    for lo, hi in curves["windows_rpm"]:
+        ax.axvspan(lo, hi, color="tab:green", alpha=0.12, lw=0, label="stable spins")
+    ax.plot(curves["spin_rpm"], curves["frequency_Hz"], "k-", lw=1.2)
+    top = 3.0 * float(np.max(curves["windows_rpm"])) if curves["windows_rpm"].size else 4000.0
+    ax.set_xlim(0.0, top)
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_ylim(-3.0, float(np.nanmax(curves["frequency_Hz"])))
+    ax.set_xlabel("spin [rpm]")
+    ax.set_ylabel("mode frequency [Hz]")
+    ax.set_title(f"modes at the hover height {float(curves['height_mm']):.3g} mm", fontsize=9)
+    if curves["windows_rpm"].size:
+        ax.legend(fontsize=8)
+    return fig
+
+
+def plot_design_region(region: Mapping[str, FloatArray], against: str = "height") -> Figure:
+    """Stability region of a design: spin (rpm) against hover height (mm) or mass (g)."""
+    fig, axes = new_figure()
+    x = region["height_mm"] if against == "height" else region["mass_g"]
+    label = "hover height above the base [mm]" if against == "height" else "mass of the top [g]"
+    plot_stability_region(
+        x,
+        region["min1_rpm"],
+        region["min2_rpm"],
+        region["max_rpm"],
+        region["windows_rpm"],
+        {},
+        axes[0],
+        xlabel=label,
+    )
+    axes[0].set_ylabel("spin [rpm]")
     return fig

@@ -31,6 +31,7 @@ from hovertop.top import Top
 
 __all__ = [
     "CriticalHeights",
+    "FixedInertia",
     "MassWindow",
     "StabilityRegion",
     "critical_heights",
@@ -73,11 +74,34 @@ class StabilityRegion:
         return ~np.isnan(self.windows[:, 0, 0])
 
 
-def _shape(top: Top) -> tuple[float, float, float]:
+@dataclass(frozen=True, slots=True)
+class FixedInertia:
+    """A top whose I1 and I3 stay as given while its mass changes (units of m0 R^2).
+
+    Models tuning washers placed at the axis, which add mass but almost no inertia; a plain
+    :class:`~hovertop.top.Top` passed to this module keeps its shape instead (I/m fixed).
+    """
+
+    top: Top
+
+
+def _shape(top: Top | FixedInertia) -> tuple[float, float, float]:
+    if isinstance(top, FixedInertia):
+        return top.top.I1 / top.top.mass, top.top.I3 / top.top.mass, top.top.moment
     return top.I1 / top.mass, top.I3 / top.mass, top.moment
 
 
-def stability_region(source: AxisymmetricSource, top: Top, heights: ArrayLike) -> StabilityRegion:
+def _inertia(top: Top | FixedInertia, m: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(I1, I3) of ``top`` when its mass is ``m`` (units of m0 R^2)."""
+    if isinstance(top, FixedInertia):
+        return np.full_like(m, top.top.I1), np.full_like(m, top.top.I3)
+    i1, i3, _ = _shape(top)
+    return i1 * m, i3 * m
+
+
+def stability_region(
+    source: AxisymmetricSource, top: Top | FixedInertia, heights: ArrayLike
+) -> StabilityRegion:
     """Spin windows of a top of fixed shape at each of ``heights`` (vectorised).
 
     Parameters
@@ -90,14 +114,16 @@ def stability_region(source: AxisymmetricSource, top: Top, heights: ArrayLike) -
         Heights on the axis, units of R.
     """
     h = require_finite_array("heights", heights, "R").ravel()
-    i1, i3, mu = _shape(top)
+    i1, _, mu = _shape(top)
     H, dH, d2H = source.axial_derivatives(h, 2)
     s = np.where(H > 0, -1.0, 1.0)  # paper convention H < 0 (flip field and top together)
     H, dH, d2H = s * H, s * dH, s * d2H
     mass = mu * dH  # Eq. (8), g = 1
     has_lift = mass > 0
     m = np.where(has_lift, mass, np.nan)
-    c = coefficients_from_arrays(np.where(has_lift, m, 1.0), mu, i1 * m, i3 * m, H, dH, d2H)
+    m_safe = np.where(has_lift, m, 1.0)
+    I1, I3 = _inertia(top, m_safe)
+    c = coefficients_from_arrays(m_safe, mu, I1, I3, H, dH, d2H)
     result = spin_window_kernel(c)
     windows = np.where(has_lift[:, None, None], result.windows, np.nan)
     branches = branches_from_kernel(result, np.full(h.shape, i1 > 0))
@@ -147,7 +173,7 @@ class CriticalHeights:
     h_c3: float | None
 
 
-def critical_heights(source: AxisymmetricSource, top: Top) -> CriticalHeights:
+def critical_heights(source: AxisymmetricSource, top: Top | FixedInertia) -> CriticalHeights:
     """h_min, h_c1, h_c2, h_c3 for a top of the given shape above ``source`` (Fig. 4).
 
     Each is a root of a smooth function (brentq, xtol 1e-15) or, for h_c3, the boundary of
@@ -187,7 +213,7 @@ def critical_heights(source: AxisymmetricSource, top: Top) -> CriticalHeights:
     return CriticalHeights(h_min=h_min, h_c1=h_c1, h_c2=h_c2, h_c3=h_c3)
 
 
-def height_windows(source: AxisymmetricSource, top: Top) -> tuple[Window, ...]:
+def height_windows(source: AxisymmetricSource, top: Top | FixedInertia) -> tuple[Window, ...]:
     """Intervals of height at which some spin is stable (units of R); the paper's 0.5..0.658.
 
     Edges are refined by bisection on "a window exists" to ~1e-15 R.
@@ -230,7 +256,7 @@ class MassWindow:
         return 100.0 * (self.upper - self.lower) / self.upper
 
 
-def mass_window(source: AxisymmetricSource, top: Top) -> MassWindow:
+def mass_window(source: AxisymmetricSource, top: Top | FixedInertia) -> MassWindow:
     """Range of masses with a stable hover (the paper's 0.803 m0 <= m <= 0.859 m0).
 
     The masses are m(h) = mu H'(h)/g (Eq. 8) over the heights of :func:`height_windows`.
