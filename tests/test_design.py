@@ -187,3 +187,18 @@ def test_cli_design_errors_are_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1
+
+
+def test_plates_square_agrees_rectangular_is_destabilised():
+    """A square plate differs from its azimuthal average only by 4-fold harmonics, which do
+    not enter the linearisation: the full model reproduces the on-axis window. A 100 x 90 mm
+    plate has a 2-fold term that the on-axis analysis cannot see; the full model finds a
+    lateral mode growing at every spin."""
+    square = analyse(quick("square_plate.toml")).as_json()
+    (on_axis,) = square["spin_window_rpm"]
+    (full,) = square["full_model"]["spin_window_rpm"]
+    np.testing.assert_allclose(full, on_axis, rtol=1e-6)
+    rect = analyse(quick("rectangular_plate.toml")).as_json()
+    assert rect["spin_window_rpm"]  # the axisymmetric part alone would hover
+    assert rect["full_model"]["spin_window_rpm"] == []
+    assert rect["full_model"]["growth_rate_per_s_at_mode_spin"] > 1.0

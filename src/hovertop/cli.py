@@ -675,7 +675,11 @@ def _cmd_design(args: argparse.Namespace) -> int:
     full = doc.get("full_model")
     if full:
         windows = ", ".join(f"{lo:.0f}-{hi:.0f} rpm" for lo, hi in full["spin_window_rpm"])
-        print(f"  full-model linearisation (no axial symmetry): spin window {windows or 'none'}")
+        print(
+            f"  full-model linearisation (no axial symmetry): spin window {windows or 'none'}"
+            f"; growth rate at {doc['mode_spin_rpm']:.0f} rpm "
+            f"{full['growth_rate_per_s_at_mode_spin']:.3g} 1/s"
+        )
     if args.out:
         print(f"  wrote {', '.join(doc['files'])} to {args.out}")
     return 0

@@ -641,7 +641,7 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
     if not design.axisymmetric and hover["windows_rad_s"]:
         say("full-model linearisation of the non-axisymmetric base")
         from hovertop.dynamics import System
-        from hovertop.linearize import full_equilibrium, numerical_spin_windows
+        from hovertop.linearize import full_equilibrium, linear_modes, numerical_spin_windows
 
         system = System(hover["source"], hover["top"])
         eq = full_equilibrium(system, [0.0, 0.0, hover["height"]])
@@ -652,6 +652,10 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
                 [rad_per_s_to_rpm(w.lower * w0), rad_per_s_to_rpm(w.upper * w0)] for w in full
             ],
             "equilibrium_m": [float(v) * s.length_m for v in eq.position],
+            "growth_rate_per_s_at_mode_spin": linear_modes(
+                system, hover["middle_rad_s"] / w0, eq
+            ).growth_rate
+            * w0,
         }
     ref = design.reference
     if "spin_limits_rad_s" in ref:

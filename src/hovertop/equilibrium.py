@@ -93,8 +93,16 @@ def maximum_lift(
     moment: float = 1.0,
     height_range: tuple[float, float] = DEFAULT_HEIGHT_RANGE,
 ) -> LiftMaximum:
-    """Maximum of the lift over heights (the heaviest top that can hover), units of m0 g."""
+    """Maximum of the lift over heights (the heaviest top that can hover), units of m0 g.
+
+    Where the axial field changes sign along the axis (a ring magnet's field reverses over
+    its hole) only the heights above the last zero are searched: the trap of a hovering top.
+    """
     heights = np.linspace(*height_range, _SCAN_POINTS)
+    H = source.axial_derivatives(heights, 0)[0]
+    zeros = np.nonzero(np.sign(H[:-1]) * np.sign(H[1:]) < 0)[0]
+    if zeros.size:  # the field reverses (e.g. over a ring's hole): keep the far-field side,
+        heights = heights[zeros[-1] + 1 :]  # where a hovering top's moment can follow it
     values = lift(source, heights, moment)
     i = int(np.argmax(values))
     lo = heights[max(i - 1, 0)]
@@ -198,6 +206,10 @@ def equilibrium_heights(
                 )
             )
         )
+    # A sign change of the lift can also be a jump: where the axial field passes through zero,
+    # |H| has a kink and -mu d|H|/dz flips sign without passing m. Such points are no
+    # equilibria (and the moment could not follow a vanishing field anyway): drop them.
+    roots = [h for h in roots if abs(float(lift(source, [h], mu)[0]) - m) <= 1e-9 * max(1.0, m)]
     if not roots:
         best = maximum_lift(source, mu, (lo, hi))
         raise NoEquilibriumError(
