@@ -726,6 +726,15 @@ def _write_design(out_dir: str, report: Any) -> list[str]:
 # --------------------------------------------------------------------------------------------
 
 
+def _add_top_flags(parser: argparse.ArgumentParser, kept: str = "") -> None:
+    """--top-radius (a disk) or --I1/--I3, dimensionless (units of R and m0 R^2)."""
+    parser.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
+    parser.add_argument(
+        "--I1", type=float, help=f"transverse moment of inertia, units of m0 R^2{kept}"
+    )
+    parser.add_argument("--I3", type=float, help=f"axial moment of inertia, units of m0 R^2{kept}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hovertop`` command."""
     parser = _Parser(
@@ -754,9 +763,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     w.add_argument("--height", type=float, help="hover height above the loop, units of R")
-    w.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
-    w.add_argument("--I1", type=float, help="transverse moment of inertia, units of m0 R^2")
-    w.add_argument("--I3", type=float, help="axial moment of inertia, units of m0 R^2")
+    _add_top_flags(w)
     w.add_argument(
         "--spin",
         type=float,
@@ -785,9 +792,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     sim.add_argument("--height", type=float, help="hover height above the loop, units of R")
-    sim.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
-    sim.add_argument("--I1", type=float, help="transverse moment of inertia, units of m0 R^2")
-    sim.add_argument("--I3", type=float, help="axial moment of inertia, units of m0 R^2")
+    _add_top_flags(sim)
     sim.add_argument("--spin", type=float, required=True, help="spin Omega_s, sqrt(g/R)")
     sim.add_argument("--tilt-deg", type=float, default=0.0, help="base tilt, degrees")
     sim.add_argument(
@@ -820,9 +825,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="mass window against the tilt of the base (full-model linearisation)",
     )
     tl.add_argument("--spin", type=float, required=True, help="spin Omega_s, sqrt(g/R)")
-    tl.add_argument("--top-radius", type=float, help="disk top radius a, units of R")
-    tl.add_argument("--I1", type=float, help="transverse moment of inertia, m0 R^2 (kept fixed)")
-    tl.add_argument("--I3", type=float, help="axial moment of inertia, m0 R^2 (kept fixed)")
+    _add_top_flags(tl, kept=" (kept fixed as the mass varies)")
     tl.add_argument(
         "--tilts-deg",
         default="0,0.1,0.2,0.3,0.4,0.5",
