@@ -202,3 +202,26 @@ def test_plates_square_agrees_rectangular_is_destabilised():
     assert rect["spin_window_rpm"]  # the axisymmetric part alone would hover
     assert rect["full_model"]["spin_window_rpm"] == []
     assert rect["full_model"]["growth_rate_per_s_at_mode_spin"] > 1.0
+
+
+def test_temperature_counts_both_magnets():
+    """Only the product of the two magnetisations matters: cooling the top alone by the same
+    fraction as the base alone moves the hover height identically (Eq. 8: m g = mu B')."""
+    design = quick("paper_loop_10cm.toml")
+    top_only = analyse(
+        dataclasses.replace(design, base_coefficient_per_K=0.0, top_coefficient_per_K=-0.002)
+    ).as_json()
+    base_only = analyse(
+        dataclasses.replace(design, base_coefficient_per_K=-0.002, top_coefficient_per_K=0.0)
+    ).as_json()
+    shift = top_only["temperature"]["hover_height_mm_per_K"]
+    assert shift < 0  # weaker lift: the top sinks
+    assert shift == pytest.approx(base_only["temperature"]["hover_height_mm_per_K"], rel=1e-9)
+
+
+def test_zero_washer_mass_is_rejected(tmp_path):
+    text = (EXAMPLES / "paper_loop_10cm.toml").read_text().replace("mass_g = 0.2", "mass_g = 0")
+    path = tmp_path / "w.toml"
+    path.write_text(text)
+    with pytest.raises(InvalidParameterError, match=r"washers.mass_g must be > 0"):
+        load_design(path)

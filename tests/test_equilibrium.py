@@ -86,3 +86,9 @@ class _GrowingField:
 def test_no_lift_where_the_field_grows_upward():
     with pytest.raises(NoEquilibriumError, match=r"no mass hovers at height 0\.3 R"):
         equilibrium_mass(_GrowingField(), 0.3)
+
+
+def test_vertically_stable_from_the_surface():
+    """A dipole's |H| is convex everywhere above it: stability starts at the lowest height."""
+    dip = PointDipole(moment=-1.0)
+    assert vertical_stability_height(dip, (0.1, 5.0)) == pytest.approx(0.1)

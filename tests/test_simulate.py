@@ -193,3 +193,12 @@ def test_cli_tilt_json(capsys):
     assert [r["tilt_deg"] for r in doc["rows"]] == [0.0, 0.3]
     assert doc["rows"][0]["mass_max"] > doc["rows"][1]["mass_min"] > doc["rows"][0]["mass_min"]
     assert 0.7 < doc["closing_tilt_deg"] < 0.8  # 0.759 deg for the paper's disk top
+
+
+def test_upside_down_top_above_an_upward_field_is_not_flipped():
+    """Flipping the field and the top together is a symmetry: the flight must not end."""
+    loop_up = CurrentLoop(center_field=1.0)
+    system = System(loop_up, TOP)
+    y0 = initial_state(TOP, [0.002, 0.0, H], axis=[0.0, 0.0, -1.0], spin=12.0)
+    traj = simulate(system, y0, 200.0, method="fast", sample_dt=0.5)
+    assert traj.status == "completed"

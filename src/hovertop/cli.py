@@ -345,7 +345,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from hovertop._validation import require_positive, require_real
-    from hovertop.dynamics import FlightLimits, System, initial_state
+    from hovertop.dynamics import System, initial_state
     from hovertop.linearize import full_equilibrium, linear_modes
     from hovertop.simulate import dominant_frequencies, simulate
 
@@ -375,7 +375,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         y0,
         t_end,
         method=args.method,
-        limits=FlightLimits(),
+        limits=None,
         sample_dt=args.sample_dt,
         progress=progress,
         chunks=40,
@@ -395,11 +395,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     for freq in sorted(found, key=abs, reverse=True):
         if all(abs(abs(freq) - abs(u)) > resolution for u in unique):
             unique.append(freq)
-    # pair each linear frequency with the nearest spectral line (within 2 % or 3 bins)
+    # pair each linear frequency with the nearest unused spectral line within 0.5 % or the FFT
+    # resolution, whichever is larger (the criterion)
     matches: list[dict[str, float | None]] = []
+    used: set[float] = set()
     for lin_f in linear.frequencies:
-        best = min(unique, key=lambda u: abs(abs(u) - lin_f), default=None)
-        ok = best is not None and abs(abs(best) - lin_f) <= max(0.02 * lin_f, 3 * resolution)
+        free = [u for u in unique if u not in used]
+        best = min(free, key=lambda u: abs(abs(u) - lin_f), default=None)
+        ok = best is not None and abs(abs(best) - lin_f) <= max(0.005 * lin_f, resolution)
+        if ok and best is not None:
+            used.add(best)
         matches.append(
             {
                 "linear": float(lin_f),
@@ -515,6 +520,8 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
     _validate_top_flags(args)
     try:
         tilts = [float(t) for t in args.tilts_deg.split(",") if t.strip()]
+        if not tilts:
+            raise ValueError
     except ValueError:
         raise InvalidParameterError(
             f"--tilts-deg must be comma-separated numbers (degrees); got {args.tilts_deg!r}."
@@ -862,6 +869,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except BrokenPipeError:  # output piped into e.g. `head`
         return 0
+    except (ArithmeticError, TypeError, AttributeError, MemoryError) as exc:
+        print(
+            f"hovertop {args.command}: error: the computation failed "
+            f"({type(exc).__name__}: {exc}); check the inputs, and report it if they are valid.",
+            file=sys.stderr,
+        )
+        return 1
     except OSError as exc:
         print(f"hovertop {args.command}: error: {exc}", file=sys.stderr)
         return 1

@@ -26,7 +26,6 @@ File layout (all lengths in metres, fields in tesla, masses in grams where the k
     preset = "levitron-simon"    # or mass_g, moment_Am2, I1_kgm2, I3_kgm2, or [[top.part]]
     [washers]
     mass_g = 0.25
-    radius_m = 0.006
     [temperature]
     base_coefficient_per_K = -0.002   # ferrite: -0.2 %/K
     top_coefficient_per_K = -0.002
@@ -82,7 +81,6 @@ class Design:
     axisymmetric: bool
     top: TopSI
     washer_mass_kg: float
-    washer_radius_m: float
     base_coefficient_per_K: float
     top_coefficient_per_K: float
     tilt: bool
@@ -99,6 +97,13 @@ def _number(table: dict[str, Any], key: str, where: str, default: float | None =
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise InvalidParameterError(f"{where}.{key} must be a finite number; got {value!r}.")
     return float(value)
+
+
+def _positive(table: dict[str, Any], key: str, where: str, default: float) -> float:
+    value = _number(table, key, where, default)
+    if value <= 0:
+        raise InvalidParameterError(f"{where}.{key} must be > 0; got {value!r}.")
+    return value
 
 
 def equivalent_loop(
@@ -187,6 +192,10 @@ def _top(spec: dict[str, Any]) -> tuple[TopSI, dict[str, float] | None]:
             )
         return PRESETS[name], None
     if "part" in spec:
+        if not isinstance(spec["part"], list) or not all(isinstance(p, dict) for p in spec["part"]):
+            raise InvalidParameterError(
+                f"top.part must be a list of tables ([[top.part]] entries); got {spec['part']!r}."
+            )
         parts = []
         magnet: dict[str, float] | None = None
         for i, p in enumerate(spec["part"]):
@@ -229,6 +238,8 @@ def _top(spec: dict[str, Any]) -> tuple[TopSI, dict[str, float] | None]:
     if spec.get("shape") == "disk":
         mass = _number(spec, "mass_g", "top") * 1e-3
         a = _number(spec, "radius_m", "top")
+        if a <= 0:
+            raise InvalidParameterError(f"top.radius_m must be > 0 (units of m); got {a!r}.")
         return TopSI(
             mass_kg=mass,
             moment_Am2=_number(spec, "moment_Am2", "top"),
@@ -279,7 +290,7 @@ def load_design(path: str | Path) -> Design:
         reference.setdefault("_measured_height_m", h)
     else:
         specs = base_spec.get("magnet")
-        if not isinstance(specs, list) or not specs:
+        if not isinstance(specs, list) or not specs or not all(isinstance(x, dict) for x in specs):
             raise InvalidParameterError(
                 "[base] needs [[base.magnet]] entries or a [base.measured] table."
             )
@@ -298,8 +309,7 @@ def load_design(path: str | Path) -> Design:
         base_description=description,
         axisymmetric=axisym,
         top=top,
-        washer_mass_kg=_number(washers, "mass_g", "washers", 0.25) * 1e-3,
-        washer_radius_m=_number(washers, "radius_m", "washers", 0.005),
+        washer_mass_kg=_positive(washers, "mass_g", "washers", 0.25) * 1e-3,
         base_coefficient_per_K=_number(
             temperature, "base_coefficient_per_K", "temperature", -0.002
         ),
@@ -350,7 +360,7 @@ def _dimensionless_top(top: TopSI, s: Scales) -> Top:
         mass=s.from_si(Quantity.MASS, top.mass_kg),
         I1=s.from_si(Quantity.INERTIA, top.I1_kgm2),
         I3=s.from_si(Quantity.INERTIA, top.I3_kgm2),
-        moment=1.0,
+        moment=top.moment_Am2 / s.moment_Am2,  # 1 unless the top differs from the design's
     )
 
 
@@ -361,9 +371,9 @@ def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     t = _dimensionless_top(top, s)
     span = (1e-3, 20.0)
     try:
-        eq = equilibrium_heights(source, t.mass, 1.0, span)
+        eq = equilibrium_heights(source, t.mass, t.moment, span)
     except NoEquilibriumError:
-        best = maximum_lift(source, 1.0, span)
+        best = maximum_lift(source, t.moment, span)
         lift_kg = s.to_si(Quantity.MASS, best.lift)
         excess_g = (top.mass_kg - lift_kg) * 1e3
         raise NoEquilibriumError(

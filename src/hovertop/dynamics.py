@@ -249,7 +249,9 @@ class FlightLimits:
     """Where a flight is stopped, and with which status (lengths in R).
 
     - fell: the centre dropped below ``floor`` (out of the trap, towards the base plane z = 0);
-    - flipped: the axis passed the horizontal, n_z < ``flip_cos`` (the top turned over);
+    - flipped: the axis passed the horizontal, up n_z < ``flip_cos`` (the top turned over;
+      ``up`` = +1 for a top hovering with its axis up, as in the paper, -1 for one hovering
+      upside down above a base whose field points up);
     - escaped: the centre left the cylinder rho < ``escape_radius``, z < ``ceiling``.
 
     Checked in this order: a top that flips and then falls is reported as flipped.
@@ -259,8 +261,11 @@ class FlightLimits:
     ceiling: float = 2.0
     escape_radius: float = 1.0
     flip_cos: float = 0.0
+    up: float = 1.0
 
     def __post_init__(self) -> None:
+        if self.up not in (1.0, -1.0):
+            raise InvalidParameterError(f"up must be +1 or -1; got {self.up!r}.")
         for name in ("floor", "ceiling", "escape_radius", "flip_cos"):
             object.__setattr__(self, name, require_real(name, getattr(self, name), "R"))
         if not self.floor < self.ceiling:
@@ -276,7 +281,7 @@ class FlightLimits:
     def classify(self, y: FloatArray) -> int:
         """Status code of state ``y``: COMPLETED (still flying), FELL, FLIPPED or ESCAPED."""
         n_z = axis_of(y[Q_SLICE] / np.linalg.norm(y[Q_SLICE]))[2]
-        if n_z < self.flip_cos:
+        if self.up * n_z < self.flip_cos:
             return FLIPPED
         if y[2] < self.floor:
             return FELL

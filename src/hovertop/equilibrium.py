@@ -125,9 +125,15 @@ def vertical_stability_height(
     """
     heights = np.linspace(*height_range, _SCAN_POINTS)
     curvature = _vertical_curvature(source, heights)
+    if curvature[0] > 0:  # stable from the lowest height searched up (e.g. a tall magnet)
+        return float(heights[0])
     change = np.nonzero(np.diff(np.sign(curvature)) > 0)[0]
     if change.size == 0:
-        raise NoEquilibriumError("the field has no height range with H'' < 0 on the axis.")
+        raise NoEquilibriumError(
+            "the field has no height range with d2|H|/dz2 > 0 on the axis (H'' < 0 in the "
+            f"paper's convention) between {height_range[0]:g} and {height_range[1]:g} R: no "
+            "height is vertically stable (Eq. 11)."
+        )
     i = int(change[0])
     return float(
         brentq(
@@ -212,6 +218,11 @@ def equilibrium_heights(
     roots = [h for h in roots if abs(float(lift(source, [h], mu)[0]) - m) <= 1e-9 * max(1.0, m)]
     if not roots:
         best = maximum_lift(source, mu, (lo, hi))
+        if best.lift <= 0.0:
+            raise NoEquilibriumError(
+                f"no equilibrium height for mass {m:.4g} m0: the base gives no upward force on "
+                "the axis at any height searched (a field of zero or of the wrong sense)."
+            )
         raise NoEquilibriumError(
             f"no equilibrium height for mass {m:.4g} m0: the maximum magnetic lift is "
             f"{best.lift:.4g} m0 g at h = {best.height:.4g} R. Reduce the mass by at least "

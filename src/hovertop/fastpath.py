@@ -371,7 +371,7 @@ def _classify(limits: FloatArray, y: FloatArray) -> int:
     """FlightLimits.classify, compiled: flipped, then fell, then escaped, else completed."""
     qn2 = y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2
     n_z = 1.0 - 2.0 * (y[7] ** 2 + y[8] ** 2) / qn2
-    if n_z < limits[3]:
+    if n_z * limits[4] < limits[3]:
         return _FLIPPED
     if y[2] < limits[0]:
         return _FELL
@@ -1067,7 +1067,9 @@ def _setup(
         if dt is None
         else require_positive("dt", dt, "sqrt(R/g)")
     )
-    limit_array = np.array([limits.floor, limits.ceiling, limits.escape_radius, limits.flip_cos])
+    limit_array = np.array(
+        [limits.floor, limits.ceiling, limits.escape_radius, limits.flip_cos, limits.up]
+    )
     return (
         loops,
         params,

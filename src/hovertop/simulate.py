@@ -39,6 +39,8 @@ from hovertop.errors import InvalidParameterError
 __all__ = ["Trajectory", "dominant_frequencies", "simulate"]
 
 Method = Literal["fast", "reference"]
+#: Largest number of stored samples of one flight (13 floats each: 4e6 samples ~ 0.4 GB).
+MAX_SAMPLES = 4_000_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,7 +100,8 @@ def _event(limits: FlightLimits, kind: int) -> Callable[[float, FloatArray, Syst
 
     def fn(t: float, y: FloatArray, system: System) -> float:
         if kind == FLIPPED:
-            return float(axis_of(y[6:10] / np.linalg.norm(y[6:10]))[2] - limits.flip_cos)
+            n_z = axis_of(y[6:10] / np.linalg.norm(y[6:10]))[2]
+            return float(limits.up * n_z - limits.flip_cos)
         if kind == FELL:
             return float(y[2] - limits.floor)
         return float(min(limits.escape_radius - np.hypot(y[0], y[1]), limits.ceiling - y[2]))
@@ -168,7 +171,16 @@ def simulate(
     require_positive("sample_dt", sample_dt, "sqrt(R/g)")
     if method not in ("fast", "reference"):
         raise InvalidParameterError(f"method must be one of 'fast', 'reference'; got {method!r}.")
-    lim = limits if limits is not None else FlightLimits()
+    if limits is None:  # upright is the sense the top starts in (down above an upward field)
+        n_z0 = axis_of(y_start[6:10] / np.linalg.norm(y_start[6:10]))[2]
+        limits = FlightLimits(up=1.0 if n_z0 >= 0 else -1.0)
+    lim = limits
+    n_samples = T / sample_dt
+    if n_samples > MAX_SAMPLES:
+        raise InvalidParameterError(
+            f"t_end / sample_dt must be <= {MAX_SAMPLES:.0e} samples (memory); got "
+            f"{T:g} / {sample_dt:g} = {n_samples:.3g}. Raise sample_dt."
+        )
     n_chunks = max(1, int(chunks)) if progress is not None else 1
     edges = np.linspace(0.0, T, n_chunks + 1)
     times: list[FloatArray] = [np.array([0.0])]
