@@ -383,11 +383,32 @@ def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
             f"{100 * (top.mass_kg / lift_kg - 1) + 1:.2g} % (stronger or larger magnets)."
         ) from None
     if not eq.stable_heights:
+        from hovertop.equilibrium import vertical_stability_height
+
+        remedy = "make it lighter so that it floats higher"
+        try:
+            h_min = vertical_stability_height(source, span)
+            lift_kg = s.to_si(Quantity.MASS, float(lift(source, [h_min * 1.001], t.moment)[0]))
+            if 0 < lift_kg < top.mass_kg:
+                remedy = (
+                    f"remove at least {(top.mass_kg - lift_kg) * 1e3:.3g} g so that it floats "
+                    f"above {h_min * s.length_m * 1e3:.4g} mm, where the field holds it "
+                    "vertically"
+                )
+            else:
+                remedy = (
+                    f"vertical stability starts at {h_min * s.length_m * 1e3:.4g} mm, where the "
+                    f"lift holds {lift_kg * 1e3:.4g} g against the top's "
+                    f"{top.mass_kg * 1e3:.4g} g, but the lift does not pass through the "
+                    "top's weight above that height (the field reverses on the axis): change "
+                    "the mass or the base"
+                )
+        except NoEquilibriumError:
+            remedy = "no height above this base is vertically stable: change the base"
         raise NoEquilibriumError(
             "the top only balances at "
             + ", ".join(f"{h * s.length_m * 1e3:.4g} mm" for h in eq.heights)
-            + " above the base, where d2|B|/dz2 < 0 (vertically unstable, Eq. 11): make it "
-            "lighter so that it floats higher."
+            + f" above the base, where d2|B|/dz2 < 0 (vertically unstable, Eq. 11): {remedy}."
         )
     # several stable heights can exist (a ring's field reverses over its hole): take the
     # lowest one at which some spin is stable, else the lowest stable one
@@ -443,8 +464,10 @@ def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any] | None
     The force on a uniformly axially magnetised body is M times the volume integral of
     grad B_z, so its lift is mu <dB_z/dz> over the magnet's volume. Reported: the change of
     lift at the point-dipole hover height, the height where the finite magnet balances the
-    weight, and the spin window there from the volume-averaged B, B', B'' (first order in the
-    magnet's size). Gauss-Legendre quadrature over the annulus (12 radii x 8 layers; the
+    weight, and the spin window there from the volume-averaged B, B', B'' (a heuristic: the
+    averages carry the off-axis terms of the field over the magnet, but the torque and the
+    lateral coupling are still those of a point dipole with these values). Gauss-Legendre
+    quadrature over the annulus (12 radii x 8 layers; the
     azimuth by symmetry on the axis); d/dz by central differences of B_z.
     """
     mag = design.top_magnet

@@ -294,6 +294,12 @@ def numerical_spin_windows(
 ) -> tuple[Window, ...]:
     """Stable spin intervals from the eigenvalues of the numerical Jacobian.
 
+    Limitation: the stability test compares real parts with the largest eigenvalue, which for
+    tops with I1 << I3 is the fast precession (~ I3 Omega_s / I1); below I1/I3 ~ 1e-3 the
+    finite-difference noise then hides slow growth and the edges lose accuracy. Use the exact
+    :func:`hovertop.stability.spin_windows` for axisymmetric bases in that limit. A window
+    already open at the first scanned spin is reported from that spin.
+
     Spins in (0, spin_max] are scanned on ``n_scan`` points and each change of stability is
     refined by bisection to ``rtol``. Units of sqrt(g/R). An interval still stable at
     ``spin_max`` is reported with ``upper = spin_max`` and ``upper_open`` semantics are left to
