@@ -225,3 +225,22 @@ def test_zero_washer_mass_is_rejected(tmp_path):
     path.write_text(text)
     with pytest.raises(InvalidParameterError, match=r"washers.mass_g must be > 0"):
         load_design(path)
+
+
+def test_hall_probe_profile_recovers_the_ring_within_its_uncertainty():
+    """The shipped readings come from ferrite_ring.toml's magnet plus 0.05 mT noise: the fitted
+    B, B', B'' at the hover height must agree with the magnet's closed form within 3 sigma,
+    and the hover height with the noise-free design's to a few mm."""
+    profile = analyse(quick("hall_probe_profile.toml")).as_json()
+    exact = quick("ferrite_ring.toml")
+    h = profile["hover_height_m"]
+    truth = exact.base.axial_derivatives_si([h], 2)[:, 0]
+    prof = profile["profile"]
+    for value, sigma, true in zip(
+        (prof["B_T"], prof["dB_T_per_m"], prof["d2B_T_per_m2"]),
+        (prof["sigma_B_T"], prof["sigma_dB_T_per_m"], prof["sigma_d2B_T_per_m2"]),
+        truth,
+        strict=True,
+    ):
+        assert abs(value - true) < 3 * sigma
+    assert h == pytest.approx(analyse(exact).as_json()["hover_height_m"], abs=3e-3)

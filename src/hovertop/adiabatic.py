@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from hovertop._validation import FloatArray, require_points
-from hovertop.equilibrium import DEFAULT_HEIGHT_RANGE, vertical_stability_height
+from hovertop.equilibrium import heights_of, vertical_stability_height
 from hovertop.errors import NoEquilibriumError
 from hovertop.fields.base import AxialField, AxisymmetricSource, FieldSource
 from hovertop.top import Top
@@ -88,13 +88,14 @@ def adiabatic_frequencies(top: Top, field: AxialField) -> tuple[float, float]:
 
 
 def lateral_stability_limit(
-    source: AxisymmetricSource, height_range: tuple[float, float] = DEFAULT_HEIGHT_RANGE
+    source: AxisymmetricSource, height_range: tuple[float, float] | None = None
 ) -> float:
     """Height above h_min where the adiabatic lateral stiffness vanishes, units of R.
 
     Root of H'^2/2 - H H'' = 0 (the constant term of Eq. 16): sqrt(2/5) R for the current loop
     (the paper's h_c1). Above it the adiabatic approximation predicts no hovering.
     """
+    height_range = heights_of(source, height_range)
     h_min = vertical_stability_height(source, height_range)
 
     def lateral(h: ArrayLike) -> FloatArray:

@@ -656,6 +656,20 @@ def _cmd_design(args: argparse.Namespace) -> int:
         )
         for lo_k, hi_k in temp["spin_window_rpm_per_K"]:
             print(f"             spin window edges {lo_k:+.2f} / {hi_k:+.2f} rpm")
+    prof = doc.get("profile")
+    if prof:
+        print(
+            f"  from the profile fit at the hover height: B = {prof['B_T']:.5g} ± "
+            f"{prof['sigma_B_T']:.2g} T, B' = {prof['dB_T_per_m']:.5g} ± "
+            f"{prof['sigma_dB_T_per_m']:.2g} T/m, B'' = {prof['d2B_T_per_m2']:.5g} ± "
+            f"{prof['sigma_d2B_T_per_m2']:.2g} T/m^2"
+        )
+        if prof["spin_window_rpm_sigma"]:
+            lo_s, hi_s = prof["spin_window_rpm_sigma"]
+            print(
+                f"  spin window uncertainty (1 sigma, {prof['monte_carlo_samples']} samples): "
+                f"± {lo_s:.0f} rpm / ± {hi_s:.0f} rpm"
+            )
     fs = doc.get("finite_size")
     if fs:
         print(

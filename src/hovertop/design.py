@@ -57,6 +57,7 @@ from hovertop.fields.magnets import (
     CylinderMagnet,
     DipoleRing,
 )
+from hovertop.fields.profile import fit_axial_profile
 from hovertop.presets import PRESETS, TopSI, annulus, rod, top_from_parts
 from hovertop.region import FixedInertia, MassWindow, height_windows, mass_window, stability_region
 from hovertop.stability import mode_frequencies, spin_windows
@@ -86,6 +87,7 @@ class Design:
     tilt: bool
     reference: dict[str, Any] = field(default_factory=dict)
     top_magnet: dict[str, float] | None = None
+    profile_fit: Any = None
 
 
 def _number(table: dict[str, Any], key: str, where: str, default: float | None = None) -> float:
@@ -273,14 +275,39 @@ def load_design(path: str | Path) -> Design:
     if not isinstance(base_spec, dict):
         raise InvalidParameterError("the design needs a [base] table; it is missing.")
     reference = dict(doc.get("reference", {}))
-    if "measured" in base_spec:
+    profile_fit = None
+    if "profile" in base_spec:
+        prof = base_spec["profile"]
+        z = prof.get("z_m")
+        b = prof.get("B_T")
+        if not isinstance(z, list) or not isinstance(b, list) or len(z) != len(b):
+            raise InvalidParameterError(
+                "base.profile needs lists z_m and B_T of equal length (Hall-probe readings on "
+                "the axis, heights in m above the base's top face, B_z in T)."
+            )
+        sigma = prof.get("sigma_T")
+        profile_fit = fit_axial_profile(
+            np.asarray(z, dtype=float),
+            np.asarray(b, dtype=float),
+            sigma_T=None if sigma is None else float(sigma),
+        )
+        base_profile: Any = profile_fit.profile
+        description = (
+            f"on-axis profile measured at {len(z)} heights, {min(z) * 1e3:g} to "
+            f"{max(z) * 1e3:g} mm, smoothed (rms residual {profile_fit.residual_rms_T:.3g} T)"
+        )
+    base: Any
+    if profile_fit is not None:
+        base = base_profile
+        axisym = True
+    elif "measured" in base_spec:
         meas = base_spec["measured"]
         coil, h = equivalent_loop(
             _number(meas, "field_T", "base.measured"),
             _number(meas, "gradient_T_per_m", "base.measured"),
             _number(meas, "curvature_T_per_m2", "base.measured"),
         )
-        base: Any = coil
+        base = coil
         axisym = True
         description = (
             f"measured field B = {meas['field_T']:g} T, B' = {meas['gradient_T_per_m']:g} T/m, "
@@ -317,6 +344,7 @@ def load_design(path: str | Path) -> Design:
         tilt=bool(analysis.get("tilt", True)),
         reference=reference,
         top_magnet=top_magnet,
+        profile_fit=profile_fit,
     )
 
 
@@ -342,6 +370,8 @@ class DesignReport:
 
 
 def _base_size(base: Any) -> float:
+    if hasattr(base, "z_max_m"):  # a measured profile: its highest reading sets the scale
+        return float(base.z_max_m)
     if isinstance(base, Superposition):
         return max(float(s.size_m) for s in base.sources)
     return float(base.size_m)
@@ -369,7 +399,7 @@ def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     s = _scales(design)
     source = base.in_paper_units(s)
     t = _dimensionless_top(top, s)
-    span = (1e-3, 20.0)
+    span = None  # the source's own heights (a measured profile) or the default range
     try:
         eq = equilibrium_heights(source, t.mass, t.moment, span)
     except NoEquilibriumError:
@@ -452,6 +482,8 @@ def _scaled_base(base: Any, factor: float) -> Any:
 
     if isinstance(base, Superposition):
         return Superposition(tuple(_scaled_base(b, factor) for b in base.sources))
+    if hasattr(base, "coefficients"):  # a fitted profile: the field is linear in them
+        return replace(base, coefficients=tuple(c * factor for c in base.coefficients))
     for attr in ("polarization_T", "current_A", "moment_Am2"):
         if hasattr(base, attr):
             return replace(base, **{attr: getattr(base, attr) * factor})
@@ -539,6 +571,53 @@ def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any] | None
         [rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)] for lo, hi in rep.windows_rad_s
     ]
     return out
+
+
+def _profile_uncertainty(design: Design, height_m: float, samples: int = 400) -> dict[str, Any]:
+    """B, B', B'' at the hover height with their standard uncertainties from the profile fit,
+    and the spread of the spin window they cause (Monte Carlo over the fit's covariance)."""
+    import warnings
+
+    from hovertop.errors import HovertopError
+    from hovertop.si import LocalFieldTop, local_field_report
+
+    est = design.profile_fit.estimate(height_m)
+    mean = np.array([est.B_T, est.dB_T_per_m, est.d2B_T_per_m2])
+    cov = np.array(est.covariance)
+    rng = np.random.default_rng(20261213)  # fixed seed: a reproducible report
+    top = design.top
+    lows, highs = [], []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for B, dB, d2B in rng.multivariate_normal(mean, cov, size=samples):
+            try:
+                rep = local_field_report(
+                    LocalFieldTop(
+                        mass_kg=top.mass_kg,
+                        moment_Am2=top.moment_Am2,
+                        I1_kgm2=top.I1_kgm2,
+                        I3_kgm2=top.I3_kgm2,
+                        field_T=B,
+                        gradient_T_per_m=dB,
+                        curvature_T_per_m2=d2B,
+                    )
+                )
+            except HovertopError:
+                continue
+            if rep.windows_rpm:
+                lows.append(rep.windows_rpm[0][0])
+                highs.append(rep.windows_rpm[0][1])
+    return {
+        "B_T": est.B_T,
+        "sigma_B_T": est.sigma_B_T,
+        "dB_T_per_m": est.dB_T_per_m,
+        "sigma_dB_T_per_m": est.sigma_dB_T_per_m,
+        "d2B_T_per_m2": est.d2B_T_per_m2,
+        "sigma_d2B_T_per_m2": est.sigma_d2B_T_per_m2,
+        "spin_window_rpm_sigma": [float(np.std(lows)), float(np.std(highs))] if lows else None,
+        "monte_carlo_samples": samples,
+        "samples_with_window": len(lows),
+    }
 
 
 def _mass_window_near(source: Any, shape: FixedInertia, mass: float) -> MassWindow:
@@ -690,6 +769,8 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
             ).growth_rate
             * w0,
         }
+    if design.profile_fit is not None:
+        doc["profile"] = _profile_uncertainty(design, doc["hover_height_m"])
     ref = design.reference
     if "spin_limits_rad_s" in ref:
         doc["reference"] = {"measured_spin_limits_rad_s": list(ref["spin_limits_rad_s"])}

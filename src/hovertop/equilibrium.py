@@ -31,6 +31,20 @@ __all__ = [
 #: Heights scanned for brackets of roots, units of R (beyond 20 R the lift of any finite base
 #: is negligible; below 1e-3 R the top would touch the base).
 DEFAULT_HEIGHT_RANGE = (1e-3, 20.0)
+
+
+def heights_of(
+    source: object, height_range: tuple[float, float] | None = None
+) -> tuple[float, float]:
+    """The heights to search (units of R): ``height_range``, else the source's own
+    ``height_range`` attribute (a measured profile is known only where it was measured), else
+    :data:`DEFAULT_HEIGHT_RANGE`."""
+    if height_range is not None:
+        return height_range
+    own = getattr(source, "height_range", None)
+    return tuple(own) if own is not None else DEFAULT_HEIGHT_RANGE
+
+
 _SCAN_POINTS = 4001
 
 
@@ -91,14 +105,14 @@ class LiftMaximum:
 def maximum_lift(
     source: AxisymmetricSource,
     moment: float = 1.0,
-    height_range: tuple[float, float] = DEFAULT_HEIGHT_RANGE,
+    height_range: tuple[float, float] | None = None,
 ) -> LiftMaximum:
     """Maximum of the lift over heights (the heaviest top that can hover), units of m0 g.
 
     Where the axial field changes sign along the axis (a ring magnet's field reverses over
     its hole) only the heights above the last zero are searched: the trap of a hovering top.
     """
-    heights = np.linspace(*height_range, _SCAN_POINTS)
+    heights = np.linspace(*heights_of(source, height_range), _SCAN_POINTS)
     H = source.axial_derivatives(heights, 0)[0]
     zeros = np.nonzero(np.sign(H[:-1]) * np.sign(H[1:]) < 0)[0]
     if zeros.size:  # the field reverses (e.g. over a ring's hole): keep the far-field side,
@@ -116,13 +130,14 @@ def maximum_lift(
 
 
 def vertical_stability_height(
-    source: AxisymmetricSource, height_range: tuple[float, float] = DEFAULT_HEIGHT_RANGE
+    source: AxisymmetricSource, height_range: tuple[float, float] | None = None
 ) -> float:
     """Lowest height above which the vertical mode is stable, units of R.
 
     The vertical mode (Eq. 11) is stable where H'' < 0 in the paper's convention; for the
     current loop this holds above h_min = R/2 (Sec. 3).
     """
+    height_range = heights_of(source, height_range)
     heights = np.linspace(*height_range, _SCAN_POINTS)
     curvature = _vertical_curvature(source, heights)
     if curvature[0] > 0:  # stable from the lowest height searched up (e.g. a tall magnet)
@@ -166,7 +181,7 @@ def equilibrium_heights(
     source: AxisymmetricSource,
     mass: float,
     moment: float = 1.0,
-    height_range: tuple[float, float] = DEFAULT_HEIGHT_RANGE,
+    height_range: tuple[float, float] | None = None,
 ) -> Equilibria:
     """All heights in ``height_range`` at which mu H'(h) = m g (Eq. 8).
 
@@ -188,6 +203,7 @@ def equilibrium_heights(
     """
     m = require_positive("mass", mass, "m0")
     mu = require_positive("moment", moment, "mu")
+    height_range = heights_of(source, height_range)
     lo, hi = (require_real("height_range", v, "R") for v in height_range)
     if not 0 < lo < hi:
         raise InvalidParameterError(

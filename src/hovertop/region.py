@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from hovertop._validation import FloatArray, require_finite_array, require_positive
-from hovertop.equilibrium import lift, vertical_stability_height
+from hovertop.equilibrium import heights_of, lift, vertical_stability_height
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxisymmetricSource
 from hovertop.stability import (
@@ -130,6 +130,11 @@ def stability_region(
     return StabilityRegion(heights=h, masses=m, windows=windows, branches=branches)
 
 
+def _search_top(source: object, h_min: float) -> float:
+    """Top of the heights searched above h_min: 3 R, or the source's own range if shorter."""
+    return min(h_min + _SEARCH_SPAN, heights_of(source)[1])
+
+
 def _first_root(
     fn: Callable[[FloatArray], FloatArray], grid: FloatArray, *, xtol: float = 1e-15
 ) -> float | None:
@@ -180,7 +185,7 @@ def critical_heights(source: AxisymmetricSource, top: Top | FixedInertia) -> Cri
     the set of heights with a window (bisection to 1e-15 R), so all are good to ~1e-12 R.
     """
     h_min = vertical_stability_height(source)
-    grid = np.linspace(h_min, h_min + _SEARCH_SPAN, _SEARCH_POINTS)[1:]
+    grid = np.linspace(h_min, _search_top(source, h_min), _SEARCH_POINTS)[1:]
     region = stability_region(source, top, grid)
 
     def boundary_of(mask: FloatArray, test: Callable[[float], bool], first: bool) -> float | None:
@@ -219,7 +224,7 @@ def height_windows(source: AxisymmetricSource, top: Top | FixedInertia) -> tuple
     Edges are refined by bisection on "a window exists" to ~1e-15 R.
     """
     h_min = vertical_stability_height(source)
-    grid = np.linspace(h_min, h_min + _SEARCH_SPAN, _SEARCH_POINTS)
+    grid = np.linspace(h_min, _search_top(source, h_min), _SEARCH_POINTS)
     stable = stability_region(source, top, grid).stable
     stable[0] = False  # H'' = 0 exactly at h_min: marginal
     windows: list[Window] = []

@@ -134,6 +134,16 @@ class InPaperUnits:
     def _field(self) -> float:
         return self.scales.factor(Quantity.FIELD)
 
+    @property
+    def height_range(self) -> tuple[float, float] | None:
+        """Heights (units of R) where the wrapped source is defined, if it is limited (a
+        measured profile is known only between its lowest and highest reading)."""
+        lo = getattr(self.source, "z_min_m", None)
+        hi = getattr(self.source, "z_max_m", None)
+        if lo is None or hi is None:
+            return None
+        return (max(float(lo), 1e-9) / self._length, float(hi) / self._length)
+
     def field(self, points: ArrayLike) -> FloatArray:
         """Field at ``points`` (shape (n, 3), units of R); shape (n, 3), units of H0."""
         pts = require_points("points", points, "R")
