@@ -41,7 +41,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable, Sequence  # noqa: E402
@@ -51,9 +50,8 @@ from typing import Any  # noqa: E402
 import magpylib  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
-import scipy  # noqa: E402
 
-import hovertop  # noqa: E402
+import _common  # noqa: E402  (benchmarks/_common.py, beside this script)
 from hovertop.fields import CurrentLoop  # noqa: E402
 from hovertop.fields.magnets import CircularCoil, CuboidMagnet, CylinderMagnet  # noqa: E402
 
@@ -267,37 +265,9 @@ def bench_case(case: Case, n: int, repeats: int) -> dict[str, Any]:
     return out
 
 
-def _pin_one_cpu() -> set[int] | None:
-    """Restrict this process to one CPU; return the previous affinity (None if unsupported)."""
-    if not hasattr(os, "sched_getaffinity"):
-        return None
-    try:
-        previous = os.sched_getaffinity(0)
-        os.sched_setaffinity(0, {min(previous)})
-    except OSError:
-        return None
-    return previous
-
-
 def machine_info() -> dict[str, Any]:
     """Platform and library versions for the record."""
-    return {
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "magpylib": magpy.__version__,
-        "hovertop": hovertop.__version__,
-    }
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text}")
-    return value
+    return _common.machine_info(magpylib=magpy.__version__)
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -305,8 +275,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         description="Field + gradient per point: hovertop's closed forms vs magpylib."
     )
-    parser.add_argument("--n-points", type=_positive_int, default=None, help="points (1e5)")
-    parser.add_argument("--repeats", type=_positive_int, default=None, help="best of (3)")
+    parser.add_argument("--n-points", type=_common.positive_int, default=None, help="points (1e5)")
+    parser.add_argument("--repeats", type=_common.positive_int, default=None, help="best of (3)")
     parser.add_argument("--quick", action="store_true", help="smoke run: 1e4 points, best of 2")
     parser.add_argument("--json", action="store_true", help="print only a JSON object")
     args = parser.parse_args(argv)
@@ -380,30 +350,17 @@ def report(r: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _finite(value: Any) -> Any:
-    """Strict JSON: numpy scalars to Python, tuples to lists, inf/NaN to null."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns 0 when every source agrees with magpylib, 1 otherwise."""
     args = parse_args(argv)
-    previous = _pin_one_cpu()
+    previous = _common.pin_one_cpu()
     try:
         result = run(args)
     finally:
         if previous is not None:
             os.sched_setaffinity(0, previous)
     if args.json:
-        print(json.dumps(_finite(result), allow_nan=False))
+        print(json.dumps(_common.strict_json(result), allow_nan=False))
     else:
         print(report(result))
     return 0 if result["accuracy_ok"] else 1

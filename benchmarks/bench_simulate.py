@@ -34,7 +34,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
@@ -44,10 +43,9 @@ import llvmlite  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
-import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-import hovertop  # noqa: E402
+import _common  # noqa: E402  (benchmarks/_common.py, beside this script)
 from hovertop import CurrentLoop, Top, equilibrium_mass  # noqa: E402
 from hovertop.dynamics import System, energy, initial_state, rhs  # noqa: E402
 from hovertop.fastpath import SCHEMES, default_step, fly, fly_batch  # noqa: E402
@@ -137,33 +135,6 @@ def batch_launches(top: Top, n: int, seed: int = 12) -> FloatArray:
     return np.array(states)
 
 
-def _pin_one_cpu() -> set[int] | None:
-    """Restrict this process to one CPU; return the previous affinity (None if unsupported)."""
-    if not hasattr(os, "sched_getaffinity"):
-        return None
-    try:
-        previous = os.sched_getaffinity(0)
-        os.sched_setaffinity(0, {min(previous)})
-    except OSError:
-        return None
-    return previous
-
-
-def machine_info() -> dict[str, Any]:
-    """Platform and library versions for the record."""
-    return {
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": numba.__version__,
-        "llvmlite": llvmlite.__version__,
-        "hovertop": hovertop.__version__,
-    }
-
-
 def single_core(args: argparse.Namespace) -> dict[str, Any]:
     """Part 1: fast path vs DOP853 at the same drift, and the long flight (one core)."""
     system, top = paper_system()
@@ -250,18 +221,9 @@ def batch(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not np.isfinite(value) or value <= 0.0:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0; got {text}")
-    return value
+def machine_info() -> dict[str, Any]:
+    """Platform and library versions for the record."""
+    return _common.machine_info(numba=numba.__version__, llvmlite=llvmlite.__version__)
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -271,33 +233,36 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     parser.add_argument(
         "--t-compare",
-        type=_positive_float,
+        type=_common.positive_float,
         default=None,
         help=f"flight for the scipy comparison, sqrt(R/g) (default {DEFAULTS['t_compare']:g})",
     )
     parser.add_argument(
         "--t-long",
-        type=_positive_float,
+        type=_common.positive_float,
         default=None,
         help=f"long fast-path flight, sqrt(R/g) (default {DEFAULTS['t_long']:g})",
     )
     parser.add_argument(
         "--n-flights",
-        type=_positive_int,
+        type=_common.positive_int,
         default=None,
         help=f"flights in the batch (default {DEFAULTS['n_flights']})",
     )
     parser.add_argument(
         "--t-batch",
-        type=_positive_float,
+        type=_common.positive_float,
         default=None,
         help=f"length of each batch flight, sqrt(R/g) (default {DEFAULTS['t_batch']:g})",
     )
     parser.add_argument(
-        "--repeats", type=_positive_int, default=3, help="timed runs of each fast-path flight"
+        "--repeats",
+        type=_common.positive_int,
+        default=3,
+        help="timed runs of each fast-path flight",
     )
     parser.add_argument(
-        "--batch-repeats", type=_positive_int, default=2, help="timed runs of each batch"
+        "--batch-repeats", type=_common.positive_int, default=2, help="timed runs of each batch"
     )
     parser.add_argument(
         "--quick",
@@ -316,7 +281,7 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Both parts; the record of the run."""
     previous_threads = numba.get_num_threads()
-    previous_affinity = _pin_one_cpu()
+    previous_affinity = _common.pin_one_cpu()
     numba.set_num_threads(1)
     try:
         single = single_core(args)
@@ -398,25 +363,12 @@ def report(r: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _finite(value: Any) -> Any:
-    """Strict JSON: numpy scalars to Python, tuples to lists, inf/NaN to null."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns 0 when DOP853 reached the fast path's drift (a valid comparison)."""
     args = parse_args(argv)
     result = run(args)
     if args.json:
-        print(json.dumps(_finite(result), allow_nan=False))
+        print(json.dumps(_common.strict_json(result), allow_nan=False))
     else:
         print(report(result))
     return 0 if result["scipy_matched"] else 1

@@ -32,7 +32,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
@@ -41,9 +40,8 @@ from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
-import scipy  # noqa: E402
 
-import hovertop  # noqa: E402
+import _common  # noqa: E402  (benchmarks/_common.py, beside this script)
 from hovertop.fields.loop import CurrentLoop  # noqa: E402
 from hovertop.stability import (  # noqa: E402
     SecularCoefficients,
@@ -195,43 +193,9 @@ def compare(
     return Comparison(max_abs, max_rel, counts_match, ok, rows)
 
 
-def _pin_one_cpu() -> set[int] | None:
-    """Restrict this process to one CPU; return the previous affinity (None if unsupported)."""
-    if not hasattr(os, "sched_getaffinity"):
-        return None
-    try:
-        previous = os.sched_getaffinity(0)
-        os.sched_setaffinity(0, {min(previous)})
-    except OSError:
-        return None
-    return previous
-
-
 def machine_info() -> dict[str, Any]:
     """Platform and library versions for the record."""
-    return {
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "hovertop": hovertop.__version__,
-    }
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not np.isfinite(value) or value <= 0.0:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0; got {text}")
-    return value
+    return _common.machine_info()
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -241,30 +205,30 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     parser.add_argument(
         "--n-heights",
-        type=_positive_int,
+        type=_common.positive_int,
         default=None,
         help=f"heights in the vectorised sweep (default {DEFAULTS['n_heights']})",
     )
     parser.add_argument(
         "--n-scan",
-        type=_positive_int,
+        type=_common.positive_int,
         default=None,
         help=f"heights scanned by the baseline (default {DEFAULTS['n_scan']})",
     )
     parser.add_argument(
         "--scan-step",
-        type=_positive_float,
+        type=_common.positive_float,
         default=None,
         help=f"spin step of the scan, sqrt(g/R) (default {DEFAULTS['scan_step']:g})",
     )
     parser.add_argument(
         "--scan-max-spin",
-        type=_positive_float,
+        type=_common.positive_float,
         default=30.0,
         help="largest spin scanned, sqrt(g/R) (default 30)",
     )
     parser.add_argument(
-        "--repeats", type=_positive_int, default=3, help="timed runs of the vectorised path"
+        "--repeats", type=_common.positive_int, default=3, help="timed runs of the vectorised path"
     )
     parser.add_argument(
         "--quick",
@@ -378,30 +342,17 @@ def report(r: dict[str, Any]) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns 0 when the exact and scanned windows agree, 1 otherwise."""
     args = parse_args(argv)
-    previous = _pin_one_cpu()
+    previous = _common.pin_one_cpu()
     try:
         result = run(args)
     finally:
         if previous is not None:
             os.sched_setaffinity(0, previous)
     if args.json:
-        print(json.dumps(_finite(result), allow_nan=False))
+        print(json.dumps(_common.strict_json(result), allow_nan=False))
     else:
         print(report(result))
     return 0 if result["accuracy_ok"] else 1
-
-
-def _finite(value: Any) -> Any:
-    """Strict JSON: numpy scalars to Python, tuples to lists, inf/NaN to null."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
 
 
 if __name__ == "__main__":

@@ -29,6 +29,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
+def _out_dir(path: str) -> Path:
+    """The folder of --out, created if missing (one-line error if it cannot be)."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidParameterError(
+            f"--out must be a folder that can be created; got {path!r} ({exc.strerror})."
+        ) from None
+    return out
+
+
 def _finite_or_none(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
@@ -52,12 +64,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     def progress(message: str) -> None:
         print(f"[hovertop paper] {message} ...", file=sys.stderr, flush=True)
 
-    try:  # fail before the computation if the output folder cannot be made
-        Path(args.out).mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InvalidParameterError(
-            f"--out must be a folder that can be created; got {args.out!r} ({exc.strerror})."
-        ) from None
+    _out_dir(args.out)  # fail before the computation if the output folder cannot be made
     report = reproduce(args.out, progress=progress)
     header = ("quantity", "paper", "hovertop", "unit", "rel. diff")
     lines = [
@@ -468,15 +475,8 @@ def _write_flight(out_dir: str, traj: Any, doc: dict[str, Any]) -> list[str]:
     import numpy as np
 
     from hovertop import plots
-    from hovertop.simulate import dominant_frequencies
 
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InvalidParameterError(
-            f"--out must be a folder that can be created; got {out_dir!r} ({exc.strerror})."
-        ) from None
+    out = _out_dir(out_dir)
     header = "t,x,y,z,vx,vy,vz,qw,qx,qy,qz,Lx,Ly,Lz"
     np.savetxt(
         out / "trajectory.csv",
@@ -496,7 +496,6 @@ def _write_flight(out_dir: str, traj: Any, doc: dict[str, Any]) -> list[str]:
         spec = np.abs(np.fft.fftshift(np.fft.fft(lateral * np.hanning(traj.t.size))))
         freqs = np.fft.fftshift(np.fft.fftfreq(traj.t.size, dt)) * 2 * np.pi
         spectrum = (freqs, spec)
-        del dominant_frequencies
     plots.save(
         plots.plot_flight(traj, spectrum, doc["linear_frequencies"]), str(out / "flight.png")
     )
@@ -722,13 +721,7 @@ def _write_design(out_dir: str, report: Any) -> list[str]:
     from hovertop import plots
     from hovertop.design import mode_curves_si, region_si
 
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InvalidParameterError(
-            f"--out must be a folder that can be created; got {out_dir!r} ({exc.strerror})."
-        ) from None
+    out = _out_dir(out_dir)
     files = []
     curves = mode_curves_si(report)
     if curves is not None:

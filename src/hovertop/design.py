@@ -361,7 +361,6 @@ class DesignReport:
     base: str
     top: str
     doc: dict[str, Any]
-    lines: list[str]
     figures: dict[str, Any] = field(default_factory=dict)
 
     def as_json(self) -> dict[str, Any]:
@@ -550,15 +549,7 @@ def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any] | None
     try:
         z_new = brentq(balance, 0.7 * z_point, 1.3 * z_point, xtol=1e-9)
         B, dB, d2B = averaged(z_new)
-        finite = LocalFieldTop(
-            mass_kg=top.mass_kg,
-            moment_Am2=top.moment_Am2,
-            I1_kgm2=top.I1_kgm2,
-            I3_kgm2=top.I3_kgm2,
-            field_T=B,
-            gradient_T_per_m=dB,
-            curvature_T_per_m2=d2B,
-        )
+        finite = LocalFieldTop.from_top(top, B, dB, d2B)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             rep = local_field_report(finite)
@@ -591,17 +582,7 @@ def _profile_uncertainty(design: Design, height_m: float, samples: int = 400) ->
         warnings.simplefilter("ignore")
         for B, dB, d2B in rng.multivariate_normal(mean, cov, size=samples):
             try:
-                rep = local_field_report(
-                    LocalFieldTop(
-                        mass_kg=top.mass_kg,
-                        moment_Am2=top.moment_Am2,
-                        I1_kgm2=top.I1_kgm2,
-                        I3_kgm2=top.I3_kgm2,
-                        field_T=B,
-                        gradient_T_per_m=dB,
-                        curvature_T_per_m2=d2B,
-                    )
-                )
+                rep = local_field_report(LocalFieldTop.from_top(top, B, dB, d2B))
             except HovertopError:
                 continue
             if rep.windows_rpm:
@@ -654,7 +635,6 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
     s: Scales = hover["scales"]
     w0 = s.omega0
     to_g = s.to_si(Quantity.MASS, 1.0) * 1e3
-    lines: list[str] = []
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
@@ -779,7 +759,6 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         base=design.base_description,
         top=top.name,
         doc=doc,
-        lines=lines,
         figures={"hover": hover, "mass_window": mw, "scales": s},
     )
 
@@ -807,9 +786,6 @@ def region_si(report: DesignReport, n: int = 600) -> dict[str, np.ndarray]:
         "min2_rpm": reg.branches.min2 * rpm,
         "max_rpm": reg.branches.max * rpm,
     }
-
-
-STANDARD_G = STANDARD_GRAVITY
 
 
 def mode_curves_si(report: DesignReport) -> dict[str, np.ndarray] | None:

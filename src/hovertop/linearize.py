@@ -84,13 +84,9 @@ class FullEquilibrium:
         return float(np.degrees(np.arccos(np.clip(self.axis[2], -1.0, 1.0))))
 
 
-def _field_and_gradient(system: System, points: FloatArray) -> tuple[FloatArray, FloatArray]:
-    return field_and_gradient(system.source, points)
-
-
 def _force_at(system: System, r: FloatArray) -> FloatArray:
     """Net force (m0 g) on a top aligned antiparallel to the field at r (shape (3,))."""
-    H, G = _field_and_gradient(system, r[np.newaxis, :])
+    H, G = field_and_gradient(system.source, r[np.newaxis, :])
     n = -H[0] / np.linalg.norm(H[0])
     return system.top.moment * (n @ G[0]) + system.top.mass * system.gravity
 
@@ -206,7 +202,7 @@ def _reduced_rhs(system: System, eq: FullEquilibrium, spin: float, q: FloatArray
     raw = n0 + q[:, 6:7] * e1 + q[:, 7:8] * e2
     n = raw / np.linalg.norm(raw, axis=1, keepdims=True)
     L = ell * n + q[:, 8:9] * e1 + q[:, 9:10] * e2
-    H, G = _field_and_gradient(system, r)
+    H, G = field_and_gradient(system.source, r)
     force = top.moment * np.einsum("ki,kij->kj", n, G) + top.mass * system.gravity
     n_dot = np.cross(L, n) / top.I1  # omega x n, the n-component of omega drops out
     L_dot = top.moment * np.cross(n, H)

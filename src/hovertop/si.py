@@ -25,6 +25,7 @@ from hovertop.errors import (
     VerticallyUnstableError,
 )
 from hovertop.fields.base import AxialField
+from hovertop.presets import TopSI
 from hovertop.stability import Modes, Window, mode_frequencies, spin_windows
 from hovertop.top import Top
 from hovertop.units import STANDARD_GRAVITY, Quantity, Scales, rad_per_s_to_rpm
@@ -84,6 +85,21 @@ class LocalFieldTop:
                 "curvature_T_per_m2 must have the same sign as field_T (d2|B|/dz2 > 0) for "
                 f"vertical stability (Eq. 11); got field {B:g} T and curvature {d2B:g} T/m^2."
             )
+
+    @classmethod
+    def from_top(
+        cls, top: TopSI, field_T: float, gradient_T_per_m: float, curvature_T_per_m2: float
+    ) -> LocalFieldTop:
+        """A real top (see :mod:`hovertop.presets`) at a point with this on-axis field (SI)."""
+        return cls(
+            mass_kg=top.mass_kg,
+            moment_Am2=top.moment_Am2,
+            I1_kgm2=top.I1_kgm2,
+            I3_kgm2=top.I3_kgm2,
+            field_T=field_T,
+            gradient_T_per_m=gradient_T_per_m,
+            curvature_T_per_m2=curvature_T_per_m2,
+        )
 
     @property
     def scales(self) -> Scales:
