@@ -1299,6 +1299,107 @@ def _cmd_scale(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# hovertop spintrap
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_spintrap(args: argparse.Namespace) -> int:
+    """Issue 12: an atom as a top with only intrinsic angular momentum; Majorana lifetimes."""
+    from hovertop.spintrap import ATOMS, loop_radius_for_lifetime, loop_trap, quadrupole_trap
+
+    atom = ATOMS[args.atom]
+    T = args.temperature_uK * 1e-6
+    loop = loop_trap(atom, loop_radius_m=args.loop_radius_m, height=args.height, temperature_K=T)
+    quad = quadrupole_trap(atom, radial_gradient_T_m=args.gradient_T_per_m, temperature_K=T)
+    r_1s = loop_radius_for_lifetime(atom, 1.0, height=args.height, temperature_K=T)
+    doc: dict[str, Any] = {
+        "atom": {
+            "name": atom.name,
+            "mass_kg": atom.mass_kg,
+            "g_F": atom.g_F,
+            "moment_J_T": atom.moment_J_T,
+            "spin_J_s": atom.spin_J_s,
+        },
+        "temperature_K": T,
+        "loop": {
+            "loop_radius_m": loop.loop_radius_m,
+            "height_m": loop.height_m,
+            "loop_centre_field_T": loop.loop_centre_field_T,
+            "field_T": loop.field_T,
+            "gradient_T_per_m": loop.gradient_T_m,
+            "curvature_T_per_m2": loop.curvature_T_m2,
+            "ell_max_J_s": loop.ell_max_J_s,
+            "spin_over_ell_max": atom.spin_J_s / loop.ell_max_J_s,
+            "classically_stable": loop.classically_stable,
+            "larmor_rad_s": loop.larmor_rad_s,
+            "vertical_rad_s": loop.vertical_rad_s,
+            "lateral_rad_s": loop.lateral_rad_s,
+            "adiabatic_ratio": loop.adiabatic_ratio,
+            "epsilon_thermal": loop.epsilon_thermal,
+            "log10_loss_per_crossing": loop.log10_loss_per_crossing,
+            "log10_lifetime_s": loop.log10_lifetime_s,
+            "loop_radius_for_1_s_lifetime_m": r_1s,
+        },
+        "quadrupole": {
+            "radial_gradient_T_per_m": quad.radial_gradient_T_m,
+            "holds_against_gravity": quad.holds_against_gravity,
+            "classically_stable": quad.classically_stable,
+            "cloud_radius_m": quad.cloud_radius_m,
+            "loss_cross_section_m2": quad.loss_cross_section_m2,
+            "loss_rate_per_s": quad.loss_rate_per_s,
+            "lifetime_s": quad.lifetime_s,
+            "petrich_rate_per_s": quad.petrich_rate_per_s,
+        },
+    }
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2, allow_nan=False))
+        return 0
+    lp = doc["loop"]
+    print(
+        f"{atom.name}: m = {atom.mass_kg:.6e} kg, g_F = {atom.g_F:.6f}, "
+        f"mu = g_F m_F mu_B = {atom.moment_J_T:.5e} J/T, s = |m_F| hbar = {atom.spin_J_s:.5e} J s"
+    )
+    print(f"temperature {T:.3g} K")
+    print(
+        f"\nAbove the paper's current loop, R = {loop.loop_radius_m:.4g} m, hover at "
+        f"{loop.height_m:.4g} m (loop centre field {loop.loop_centre_field_T:.4g} T):"
+    )
+    print(
+        f"  |B| = {loop.field_T:.4g} T, dB/dz = {loop.gradient_T_m:.4g} T/m (= m g / mu), "
+        f"d2B/dz2 = {loop.curvature_T_m2:.4g} T/m^2"
+    )
+    print(
+        f"  classical (Eq. 16, I1 = I3 = 0): stable for ell < {loop.ell_max_J_s:.4g} J s; "
+        f"s / ell_max = {lp['spin_over_ell_max']:.3g} -> "
+        f"{'stable' if loop.classically_stable else 'unstable'}"
+    )
+    print(
+        f"  Larmor {loop.larmor_rad_s:.4g} rad/s against trap {loop.vertical_rad_s:.4g} "
+        f"(vertical) and {loop.lateral_rad_s:.4g} (lateral) rad/s: ratio "
+        f"{loop.adiabatic_ratio:.3g}"
+    )
+    print(
+        f"  Majorana loss: epsilon = {loop.epsilon_thermal:.3g} at the thermal speed, "
+        f"log10 loss per crossing {loop.log10_loss_per_crossing:.5g}, lifetime "
+        f"10^{loop.log10_lifetime_s:.5g} s"
+    )
+    print(f"  the lifetime falls to 1 s for a loop of radius {r_1s:.3g} m")
+    print(
+        f"\nSpherical quadrupole, B'_rho = {quad.radial_gradient_T_m:.4g} T/m (axial twice): "
+        f"{'holds' if quad.holds_against_gravity else 'does NOT hold'} against gravity; at "
+        f"the zero the Larmor frequency vanishes, classically "
+        f"{'stable' if quad.classically_stable else 'unstable'}"
+    )
+    print(
+        f"  cloud radius {quad.cloud_radius_m:.3g} m, loss cross-section "
+        f"{quad.loss_cross_section_m2:.3g} m^2, Majorana rate {quad.loss_rate_per_s:.4g} /s "
+        f"(lifetime {quad.lifetime_s:.4g} s; Petrich's scale hbar/(m r^2) = "
+        f"{quad.petrich_rate_per_s:.4g} /s)"
+    )
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # hovertop design
 # --------------------------------------------------------------------------------------------
 
@@ -1846,6 +1947,52 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--out", metavar="DIR", help="write scale.png and scale.json there")
     sc.add_argument("--json", action="store_true", help="print JSON instead of text")
     sc.set_defaults(func=_cmd_scale)
+
+    st = sub.add_parser(
+        "spintrap",
+        help="an atom as a top with only intrinsic angular momentum: Majorana lifetime (issue 12)",
+        description=(
+            "The paper's secular equation with I1 = I3 = 0 and ell = s for a neutral atom in a "
+            "weak-field-seeking state, above the paper's loop (with gravity) and at the zero of a "
+            "spherical quadrupole: classical stability, the adiabatic condition and the Majorana "
+            "(Landau-Zener) loss rate. SI units."
+        ),
+    )
+    st.add_argument(
+        "--atom",
+        choices=("rb87-f2-mf2", "rb87-f2-mf1", "rb87-f1-mf-1"),
+        default="rb87-f2-mf2",
+        help="atom and Zeeman state (default rb87-f2-mf2: 87Rb |F=2, m_F=2>)",
+    )
+    st.add_argument(
+        "--loop-radius-m",
+        dest="loop_radius_m",
+        type=_number("m", 1e-9, 10.0),
+        default=0.01,
+        help="radius R of the current loop, m (1e-9 to 10, default 0.01)",
+    )
+    st.add_argument(
+        "--height",
+        type=_number("R", 0.3, 1.0),
+        default=0.6,
+        help="hover height above the loop, units of R (default 0.6)",
+    )
+    st.add_argument(
+        "--temperature-uK",
+        dest="temperature_uK",
+        type=_number("uK", 1e-6, 1e6),
+        default=1.0,
+        help="temperature of the atoms' motion, microkelvin (default 1)",
+    )
+    st.add_argument(
+        "--gradient-T-per-m",
+        dest="gradient_T_per_m",
+        type=_number("T/m", 1e-6, 1e3),
+        default=0.5,
+        help="radial gradient of the quadrupole, T/m (axial twice; default 0.5)",
+    )
+    st.add_argument("--json", action="store_true", help="print JSON instead of text")
+    st.set_defaults(func=_cmd_spintrap)
     return parser
 
 
