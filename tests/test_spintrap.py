@@ -71,7 +71,7 @@ def test_majorana_formula_against_schroedinger(eps: float) -> None:
 
 
 def _spin_matrices(F: float) -> tuple[np.ndarray, list[float]]:
-    ms = [F - k for k in range(int(round(2 * F)) + 1)]
+    ms = [F - k for k in range(round(2 * F) + 1)]
     n = len(ms)
     jp = np.zeros((n, n))
     for i in range(1, n):  # J+ |m> = sqrt(F(F+1) - m(m+1)) |m+1>
