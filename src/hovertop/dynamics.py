@@ -21,17 +21,25 @@ Equations of motion (Eqs. 5 and 6 written with L instead of Omega_s and n):
 
 the last being Euler's equations of a symmetric top (I1, I1, I3) in space axes. Gravity
 g_vec = -g (sin tilt, 0, cos tilt) models a base tilted by ``tilt`` about the y axis.
+
+The equations themselves (force, torque, energy, invariants, friction) are written once, in
+:mod:`hovertop.model`; this module holds the state layout, the :class:`System` (source, top,
+tilt, coupling, damping) and how a flight ends, and evaluates the model in plain Python for
+the reference integrator.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hovertop._validation import FloatArray, require_finite_array, require_real
+from hovertop import model
+from hovertop._validation import FloatArray, require_finite_array, require_nonnegative, require_real
+from hovertop.coupling import Coupling, PointDipole, nodes_of
+from hovertop.damping import NO_DAMPING, Damping
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import FieldSource
 from hovertop.top import Top
@@ -41,15 +49,19 @@ __all__ = [
     "ESCAPED",
     "FELL",
     "FLIPPED",
+    "SPUN_DOWN",
     "STATE_SIZE",
     "STATUS_NAMES",
     "FlightLimits",
+    "absolute_drift",
     "System",
     "angular_velocity",
     "axis_of",
     "energy",
     "initial_state",
+    "model_params",
     "quaternion_from_axis",
+    "relative_drift",
     "rhs",
     "rotation_matrix",
     "vertical_angular_momentum",
@@ -71,13 +83,27 @@ class System:
         Mass (m0), moment (mu), I1 and I3 (m0 R^2); I1 must be > 0 for the full model.
     tilt_deg : float
         Tilt of the base relative to the horizontal, degrees (gravity leans towards -x).
+    coupling : Coupling
+        How the top's magnet meets the field (:mod:`hovertop.coupling`): the paper's
+        :class:`~hovertop.coupling.PointDipole` at the centre of mass (default), an
+        :class:`~hovertop.coupling.OffsetDipole` or a finite magnet's
+        :class:`~hovertop.coupling.Quadrature`. Flights, statics and linearisation use it.
+    damping : Damping
+        Friction coefficients (:class:`hovertop.damping.Damping`, paper units); default none.
     """
 
     source: FieldSource
     top: Top
     tilt_deg: float = 0.0
+    coupling: Coupling = PointDipole()
+    damping: Damping = NO_DAMPING
 
     def __post_init__(self) -> None:
+        nodes_of(self.coupling)  # refuses what is not a coupling
+        if not isinstance(self.damping, Damping):
+            raise InvalidParameterError(
+                f"damping must be a hovertop.damping.Damping; got {self.damping!r}."
+            )
         if self.top.I1 <= 0.0:
             raise InvalidParameterError(
                 "I1 must be > 0 (units of m0 R^2) for the full six-degree-of-freedom model "
@@ -182,66 +208,97 @@ def field_and_gradient(source: FieldSource, points: FloatArray) -> tuple[FloatAr
     return source.field(points), source.gradient(points)
 
 
-def _force_torque(system: System, r: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Force (Eq. 3, with gravity) and torque (Eq. 4) on the point dipole at r."""
-    H, G = field_and_gradient(system.source, r[np.newaxis, :])
-    H, G = H[0], G[0]  # G[i, j] = dH_i/dx_j
-    mu, m = system.top.moment, system.top.mass
-    force = mu * (n @ G) + m * system.gravity  # F_j = mu n_i dH_i/dx_j - m g
-    torque = mu * np.cross(n, H)
-    return force, torque
+def model_params(system: System) -> FloatArray:
+    """The ``params`` array of :mod:`hovertop.model` (layout :data:`hovertop.model.PARAMS`)."""
+    top, d = system.top, system.damping
+    g = system.gravity
+    return np.array(
+        [
+            top.mass,
+            top.moment,
+            top.I1,
+            top.I3,
+            g[0],
+            g[1],
+            g[2],
+            d.translational,
+            d.tilt,
+            d.spin,
+            d.spin_exponent,
+        ]
+    )
+
+
+def _points(system: System, nodes: FloatArray, y: FloatArray) -> FloatArray:
+    """The coupling's nodes in space (N, 3) for state y (units of R)."""
+    q = y[Q_SLICE] / np.linalg.norm(y[Q_SLICE])
+    nx, ny, nz = model.axis(*q)
+    pts = np.empty((nodes.shape[0], 3))
+    model.coupling_points(nodes, y[0], y[1], y[2], nx, ny, nz, pts)
+    return pts
 
 
 def rhs(t: float, y: FloatArray, system: System) -> FloatArray:
-    """Time derivative of the state (13,) (Eqs. 5 and 6); signature fits ``solve_ivp``."""
-    r, v, q, L = y[R_SLICE], y[V_SLICE], y[Q_SLICE], y[L_SLICE]
-    q = q / np.linalg.norm(q)
-    n = axis_of(q)
-    force, torque = _force_torque(system, r, n)
-    omega = angular_velocity(L, n, system.top)
-    w, x, yq, z = q
-    ox, oy, oz = omega
-    dq = 0.5 * np.array(  # (0, omega) ⊗ q
-        [
-            -ox * x - oy * yq - oz * z,
-            ox * w + oy * z - oz * yq,
-            -ox * z + oy * w + oz * x,
-            ox * yq - oy * x + oz * w,
-        ]
-    )
+    """Time derivative of the state (13,) (Eqs. 5 and 6 with friction); fits ``solve_ivp``.
+
+    :func:`hovertop.model.derivative` in plain Python, with the source's field at the
+    coupling's nodes.
+    """
+    nodes, weights = nodes_of(system.coupling)
+    H, G = field_and_gradient(system.source, _points(system, nodes, y))
     out = np.empty(STATE_SIZE)
-    out[R_SLICE] = v
-    out[V_SLICE] = force / system.top.mass
-    out[Q_SLICE] = dq
-    out[L_SLICE] = torque
+    model.derivative(model_params(system), nodes, weights, y, H, G, out)
     return out
 
 
 def energy(y: FloatArray, system: System) -> float:
-    """Total energy: kinetic + rotational - mu n.H - m g_vec.r, units of m0 g R."""
-    r, v, q, L = y[R_SLICE], y[V_SLICE], y[Q_SLICE], y[L_SLICE]
-    n = axis_of(q / np.linalg.norm(q))
-    top = system.top
-    L_n = float(L @ n)
-    rotational = 0.5 * (float(L @ L) - L_n * L_n) / top.I1 + 0.5 * L_n * L_n / top.I3
-    H = system.source.field(r[np.newaxis, :])[0]
-    potential = -top.moment * float(n @ H) - top.mass * float(system.gravity @ r)
-    return 0.5 * top.mass * float(v @ v) + rotational + potential
+    """Total energy: kinetic + rotational - mu n.H - m g_vec.r, units of m0 g R.
+
+    :func:`hovertop.model.energy` (n.H summed over the coupling's nodes).
+    """
+    nodes, weights = nodes_of(system.coupling)
+    H = system.source.field(_points(system, nodes, y))
+    return float(model.energy(model_params(system), weights, y, np.asarray(H, dtype=float)))
+
+
+def relative_drift(values: FloatArray) -> float:
+    """The one definition of an invariant's drift: max |v - v0| / |v0| over the samples.
+
+    Relative, dimensionless; absolute (in the invariant's units) when v0 = 0; 0 for a single
+    sample. Used for ``energy_drift`` and ``jz_drift`` of every flight result.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.size < 2:
+        return 0.0
+    scale = abs(float(values[0]))
+    diff = float(np.max(np.abs(values - values[0])))
+    return diff / scale if scale > 0 else diff
+
+
+def absolute_drift(values: FloatArray) -> float:
+    """max |v - v0| over the samples, in the invariant's own units (0 for a single sample)."""
+    values = np.asarray(values, dtype=float)
+    return float(np.max(np.abs(values - values[0]))) if values.size > 1 else 0.0
 
 
 def vertical_angular_momentum(y: FloatArray, system: System) -> float:
-    """J_z = m (r x v)_z + L_z about the base axis (conserved when the tilt is 0)."""
-    r, v, L = y[R_SLICE], y[V_SLICE], y[L_SLICE]
-    return system.top.mass * float(r[0] * v[1] - r[1] * v[0]) + float(L[2])
+    """J_z = m (r x v)_z + L_z about the base axis (conserved when the tilt is 0, undamped)."""
+    return float(model.jz(model_params(system), y))
 
 
 # --------------------------------------------------------------------------------------------
 # How a flight ends (shared by every integrator)
 # --------------------------------------------------------------------------------------------
 
-COMPLETED, FELL, FLIPPED, ESCAPED = 0, 1, 2, 3
+COMPLETED, FELL, FLIPPED, ESCAPED, SPUN_DOWN = 0, 1, 2, 3, 4
 #: Status names by code, as reported by ``simulate`` and the CLI.
-STATUS_NAMES = {COMPLETED: "completed", FELL: "fell", FLIPPED: "flipped", ESCAPED: "escaped"}
+STATUS_NAMES = {
+    COMPLETED: "completed",
+    FELL: "fell",
+    FLIPPED: "flipped",
+    ESCAPED: "escaped",
+    SPUN_DOWN: "spun_down",
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -252,9 +309,13 @@ class FlightLimits:
     - flipped: the axis passed the horizontal, up n_z < ``flip_cos`` (the top turned over;
       ``up`` = +1 for a top hovering with its axis up, as in the paper, -1 for one hovering
       upside down above a base whose field points up);
-    - escaped: the centre left the cylinder rho < ``escape_radius``, z < ``ceiling``.
+    - escaped: the centre left the cylinder rho < ``escape_radius``, z < ``ceiling``;
+    - spun_down: the spin |Omega_3| = |L . n| / I3 dropped below ``min_spin`` (units of
+      sqrt(g/R); the lower edge of the spin window for an undriven, damped flight; 0, the
+      default, never ends a flight). ``I3`` (m0 R^2) is the top's, needed only with it.
 
-    Checked in this order: a top that flips and then falls is reported as flipped.
+    Checked in this order: a top that flips and then falls is reported as flipped; one that
+    leaves the window and then falls, as spun_down.
     """
 
     floor: float = 0.25
@@ -262,10 +323,17 @@ class FlightLimits:
     escape_radius: float = 1.0
     flip_cos: float = 0.0
     up: float = 1.0
+    min_spin: float = 0.0
+    I3: float = 1.0
 
     def __post_init__(self) -> None:
         if self.up not in (1.0, -1.0):
             raise InvalidParameterError(f"up must be +1 or -1; got {self.up!r}.")
+        object.__setattr__(
+            self, "min_spin", require_nonnegative("min_spin", self.min_spin, "sqrt(g/R)")
+        )
+        if not (math.isfinite(self.I3) and self.I3 > 0):
+            raise InvalidParameterError(f"I3 must be > 0 (units of m0 R^2); got {self.I3!r}.")
         for name in ("floor", "ceiling", "escape_radius", "flip_cos"):
             object.__setattr__(self, name, require_real(name, getattr(self, name), "R"))
         if not self.floor < self.ceiling:
@@ -278,11 +346,22 @@ class FlightLimits:
                 f"escape_radius must be > 0 (units of R); got {self.escape_radius!r}."
             )
 
+    def for_top(self, top: Top, min_spin: float) -> FlightLimits:
+        """These limits with ``min_spin`` (sqrt(g/R)) and the top's I3 (ends as spun_down)."""
+        return replace(self, min_spin=min_spin, I3=top.I3)
+
+    def spin_of(self, y: FloatArray) -> float:
+        """|Omega_3| = |L . n| / I3 of state ``y``, units of sqrt(g/R)."""
+        n = axis_of(y[Q_SLICE] / np.linalg.norm(y[Q_SLICE]))
+        return abs(float(y[L_SLICE] @ n)) / self.I3
+
     def classify(self, y: FloatArray) -> int:
-        """Status code of state ``y``: COMPLETED (still flying), FELL, FLIPPED or ESCAPED."""
+        """Status code of ``y``: COMPLETED (still flying), FLIPPED, SPUN_DOWN, FELL or ESCAPED."""
         n_z = axis_of(y[Q_SLICE] / np.linalg.norm(y[Q_SLICE]))[2]
         if self.up * n_z < self.flip_cos:
             return FLIPPED
+        if self.min_spin > 0.0 and self.spin_of(y) < self.min_spin:
+            return SPUN_DOWN
         if y[2] < self.floor:
             return FELL
         if math.hypot(y[0], y[1]) > self.escape_radius or y[2] > self.ceiling:

@@ -61,16 +61,22 @@ import numpy.typing as npt
 from numba import prange
 from numpy.typing import ArrayLike
 
+from hovertop import compiled_model as cm
 from hovertop._validation import FloatArray, require_finite_array, require_positive
+from hovertop.coupling import nodes_of
 from hovertop.dynamics import (
     COMPLETED,
+    absolute_drift,
+    relative_drift,
     ESCAPED,
     FELL,
     FLIPPED,
+    SPUN_DOWN,
     STATE_SIZE,
     STATUS_NAMES,
     FlightLimits,
     System,
+    model_params,
 )
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.loop import CurrentLoop
@@ -300,79 +306,94 @@ def _field_many(loops: FloatArray, points: FloatArray, H: FloatArray, G: FloatAr
 # --------------------------------------------------------------------------------------------
 # The model in compiled form: parameters, force/torque, energy, status
 # --------------------------------------------------------------------------------------------
-# params = (mass, moment, I1, I3, g_x, g_y, g_z); limits = (floor, ceiling, escape_radius,
-# flip_cos); the status codes are those of hovertop.dynamics (0 completed .. 3 escaped).
+# params: hovertop.model.PARAMS (mass, moment, I1, I3, g_x, g_y, g_z, translational, tilt,
+# spin, spin_exponent); nodes (N, 3), weights (N,): the coupling (hovertop.coupling); limits =
+# (floor, ceiling, escape_radius, flip_cos, up, min_spin, I3); the status codes are those of
+# hovertop.dynamics (0 completed .. 4 spun down). The equations are hovertop.model's, compiled
+# in hovertop.compiled_model; this module adds the field of the loops and the integrator.
 
-_COMPLETED, _FELL, _FLIPPED, _ESCAPED = COMPLETED, FELL, FLIPPED, ESCAPED
+_COMPLETED, _FELL, _FLIPPED, _ESCAPED, _SPUN_DOWN = COMPLETED, FELL, FLIPPED, ESCAPED, SPUN_DOWN
+_model_axis = cm.axis
+_model_points = cm.coupling_points
+_model_force_torque = cm.force_torque
+_model_energy = cm.energy
+_model_jz = cm.jz
+_model_damping_flow = cm.damping_flow
 
 
 @_jit(cache=True, inline="always")
 def _axis(y: FloatArray) -> tuple[float, float, float]:
     """n = R(q) e3 of the (unit) quaternion y[6:10]."""
-    w, qx, qy, qz = y[6], y[7], y[8], y[9]
-    return (
-        2.0 * (qx * qz + w * qy),
-        2.0 * (qy * qz - w * qx),
-        1.0 - 2.0 * (qx * qx + qy * qy),
-    )
+    return _model_axis(y[6], y[7], y[8], y[9])
+
+
+@_jit(cache=True, inline="always")
+def _fields_at(
+    loops: FloatArray, nodes: FloatArray, y: FloatArray, pts: FloatArray, H: FloatArray, G: FloatArray
+) -> None:
+    """Field and gradient of the loops at the coupling's nodes (N, 3) for state y (unit q)."""
+    nx, ny, nz = _axis(y)
+    _model_points(nodes, y[0], y[1], y[2], nx, ny, nz, pts)
+    for q in range(nodes.shape[0]):
+        _field_gradient(loops, pts[q, 0], pts[q, 1], pts[q, 2], H[q], G[q])
 
 
 @_jit(cache=True, inline="always")
 def _force_torque(
     loops: FloatArray,
     params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
     y: FloatArray,
+    pts: FloatArray,
     H: FloatArray,
     G: FloatArray,
     ft: FloatArray,
 ) -> None:
-    """Force F (Eq. 3, with gravity) into ft[0:3] and torque mu n x H (Eq. 4) into ft[3:6]."""
-    _field_gradient(loops, y[0], y[1], y[2], H, G)
-    mass = params[0]
-    mu = params[1]
+    """Force (Eq. 3, with gravity) into ft[0:3] and torque (Eq. 4) into ft[3:6] (hovertop.model)."""
+    _fields_at(loops, nodes, y, pts, H, G)
     nx, ny, nz = _axis(y)
-    for j in range(3):  # F_j = mu n_i dH_i/dx_j + m g_j
-        ft[j] = mu * (nx * G[0, j] + ny * G[1, j] + nz * G[2, j]) + mass * params[4 + j]
-    ft[3] = mu * (ny * H[2] - nz * H[1])
-    ft[4] = mu * (nz * H[0] - nx * H[2])
-    ft[5] = mu * (nx * H[1] - ny * H[0])
+    _model_force_torque(params, nodes, weights, nx, ny, nz, H, G, ft)
 
 
 @_jit(cache=True)
 def _energy(
-    loops: FloatArray, params: FloatArray, y: FloatArray, H: FloatArray, G: FloatArray
+    loops: FloatArray,
+    params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
+    y: FloatArray,
+    pts: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
 ) -> float:
-    """Total energy (same formula as :func:`hovertop.dynamics.energy`), units of m0 g R."""
-    mass, mu, I1, I3 = params[0], params[1], params[2], params[3]
+    """Total energy (:func:`hovertop.model.energy`), units of m0 g R."""
     qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
-    w, qx, qy, qz = y[6] / qn, y[7] / qn, y[8] / qn, y[9] / qn
-    nx = 2.0 * (qx * qz + w * qy)
-    ny = 2.0 * (qy * qz - w * qx)
-    nz = 1.0 - 2.0 * (qx * qx + qy * qy)
-    L_n = y[10] * nx + y[11] * ny + y[12] * nz
-    L2 = y[10] ** 2 + y[11] ** 2 + y[12] ** 2
-    rotational = 0.5 * (L2 - L_n * L_n) / I1 + 0.5 * L_n * L_n / I3
-    _field_gradient(loops, y[0], y[1], y[2], H, G)
-    potential = -mu * (nx * H[0] + ny * H[1] + nz * H[2]) - mass * (
-        params[4] * y[0] + params[5] * y[1] + params[6] * y[2]
-    )
-    kinetic = 0.5 * mass * (y[3] ** 2 + y[4] ** 2 + y[5] ** 2)
-    return kinetic + rotational + potential
+    nx, ny, nz = _model_axis(y[6] / qn, y[7] / qn, y[8] / qn, y[9] / qn)
+    _model_points(nodes, y[0], y[1], y[2], nx, ny, nz, pts)
+    for q in range(nodes.shape[0]):
+        _field_gradient(loops, pts[q, 0], pts[q, 1], pts[q, 2], H[q], G[q])
+    return _model_energy(params, weights, y, H)
 
 
 @_jit(cache=True)
 def _jz(params: FloatArray, y: FloatArray) -> float:
     """J_z = m (r x v)_z + L_z (vertical_angular_momentum)."""
-    return params[0] * (y[0] * y[4] - y[1] * y[3]) + y[12]
+    return _model_jz(params, y)
 
 
 @_jit(cache=True)
 def _classify(limits: FloatArray, y: FloatArray) -> int:
-    """FlightLimits.classify, compiled: flipped, then fell, then escaped, else completed."""
+    """FlightLimits.classify, compiled: flipped, spun down, fell, escaped, else completed."""
     qn2 = y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2
     n_z = 1.0 - 2.0 * (y[7] ** 2 + y[8] ** 2) / qn2
     if n_z * limits[4] < limits[3]:
         return _FLIPPED
+    if limits[5] > 0.0:
+        nx = 2.0 * (y[7] * y[9] + y[6] * y[8]) / qn2
+        ny = 2.0 * (y[8] * y[9] - y[6] * y[7]) / qn2
+        if abs(y[10] * nx + y[11] * ny + y[12] * n_z) / limits[6] < limits[5]:
+            return _SPUN_DOWN
     if y[2] < limits[0]:
         return _FELL
     if math.hypot(y[0], y[1]) > limits[2] or y[2] > limits[1]:
@@ -431,35 +452,53 @@ def _drift(params: FloatArray, y: FloatArray, h: float) -> None:
 def _step(
     loops: FloatArray,
     params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
     y: FloatArray,
     h: float,
     kick: FloatArray,
     drift: FloatArray,
+    pts: FloatArray,
     H: FloatArray,
     G: FloatArray,
     ft: FloatArray,
+    damped: bool,
 ) -> None:
-    """One step of the composition B(b_0 h) A(a_0 h) B(b_1 h) ... A(a_(s-1) h) B(b_s h).
+    """One step: D(h/2) [B(b_0 h) A(a_0 h) B(b_1 h) ... A(a_(s-1) h) B(b_s h)] D(h/2).
 
-    ``ft`` holds the force and torque at the current configuration on entry and on exit (the
-    last kick's force is the next step's first: one field evaluation per drift). The
-    quaternion is renormalised at the end of every step.
+    D is the exact flow of the friction terms (:func:`hovertop.model.damping_flow`), applied
+    only when ``damped`` (so the conservative step is the composition alone). ``ft`` holds the
+    force and torque at the current configuration on entry and on exit (the last kick's force
+    is the next step's first: one field evaluation per drift; D moves neither r nor the
+    orientation, so it keeps ``ft`` valid). The quaternion is renormalised at the end of every
+    step.
     """
+    if damped:
+        _model_damping_flow(params, y, 0.5 * h)
     s = drift.shape[0]
     for i in range(s):
         _kick(params, y, ft, float(kick[i]) * h)
         _drift(params, y, float(drift[i]) * h)
-        _force_torque(loops, params, y, H, G, ft)
+        _force_torque(loops, params, nodes, weights, y, pts, H, G, ft)
     _kick(params, y, ft, float(kick[s]) * h)
     qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
     for j in range(6, 10):
         y[j] /= qn
+    if damped:
+        _model_damping_flow(params, y, 0.5 * h)
+
+
+@_jit(cache=True)
+def _is_damped(params: FloatArray) -> bool:
+    return params[7] != 0.0 or params[8] != 0.0 or params[9] != 0.0
 
 
 @_jit(cache=True)
 def _fly_kernel(
     loops: FloatArray,
     params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
     limits: FloatArray,
     y0: FloatArray,
     n_steps: int,
@@ -477,30 +516,34 @@ def _fly_kernel(
 
     Steps have size ``h`` except the last, which ends at ``t_end`` (size in (0, h]).
     """
-    H = np.empty(3)
-    G = np.empty((3, 3))
+    N = nodes.shape[0]
+    pts = np.empty((N, 3))
+    H = np.empty((N, 3))
+    G = np.empty((N, 3, 3))
     ft = np.empty(6)
+    damped = _is_damped(params)
     y = y0.copy()
-    _force_torque(loops, params, y, H, G, ft)
+    _force_torque(loops, params, nodes, weights, y, pts, H, G, ft)
     out_t[0] = 0.0
     out_y[0] = y
-    out_e[0] = _energy(loops, params, y, H, G)
+    out_e[0] = _energy(loops, params, nodes, weights, y, pts, H, G)
     out_jz[0] = _jz(params, y)
     k = 1
     status = _classify(limits, y)
     step = 0
     while status == _COMPLETED and step < n_steps:
         if step + 1 < n_steps:
-            _step(loops, params, y, h, kick, drift, H, G, ft)
+            _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped)
         else:
-            _step(loops, params, y, t_end - step * h, kick, drift, H, G, ft)
+            hl = t_end - step * h
+            _step(loops, params, nodes, weights, y, hl, kick, drift, pts, H, G, ft, damped)
         step += 1
         status = _classify(limits, y)
         if step % stride == 0 or status != _COMPLETED or step == n_steps:
             out_t[k] = t_end if step == n_steps else step * h
             out_y[k] = y
-            out_e[k] = _energy(loops, params, y, H, G)
-            out_jz[k] = _jz(params, y)
+            out_e[k] = _energy(loops, params, nodes, weights, y, pts, H, G)
+            out_jz[k] = _jz(params, y)  # ft is untouched: still the next kick's force
             k += 1
     return status, step, k
 
@@ -509,6 +552,8 @@ def _fly_kernel(
 def _advance(
     loops: FloatArray,
     params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
     limits: FloatArray,
     y: FloatArray,
     n_steps: int,
@@ -517,14 +562,17 @@ def _advance(
     drift: FloatArray,
 ) -> tuple[int, int]:
     """Integrate ``y`` in place until an event or ``n_steps``; returns (status, steps)."""
-    H = np.empty(3)
-    G = np.empty((3, 3))
+    N = nodes.shape[0]
+    pts = np.empty((N, 3))
+    H = np.empty((N, 3))
+    G = np.empty((N, 3, 3))
     ft = np.empty(6)
-    _force_torque(loops, params, y, H, G, ft)
+    damped = _is_damped(params)
+    _force_torque(loops, params, nodes, weights, y, pts, H, G, ft)
     status = _classify(limits, y)
     step = 0
     while status == _COMPLETED and step < n_steps:
-        _step(loops, params, y, h, kick, drift, H, G, ft)
+        _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped)
         step += 1
         status = _classify(limits, y)
     return status, step
@@ -534,6 +582,8 @@ def _advance(
 def _batch_kernel(
     loops: FloatArray,
     params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
     limits: FloatArray,
     y0s: FloatArray,
     n_steps: int,
@@ -548,14 +598,16 @@ def _batch_kernel(
 ) -> None:
     """Many flights at once, one per ``prange`` iteration (numba's thread pool)."""
     for i in prange(y0s.shape[0]):
-        H = np.empty(3)
-        G = np.empty((3, 3))
+        N = nodes.shape[0]
+        pts = np.empty((N, 3))
+        H = np.empty((N, 3))
+        G = np.empty((N, 3, 3))
         y = y0s[i].copy()
-        e0[i] = _energy(loops, params, y, H, G)
-        st, n = _advance(loops, params, limits, y, n_steps, h, kick, drift)
+        e0[i] = _energy(loops, params, nodes, weights, y, pts, H, G)
+        st, n = _advance(loops, params, nodes, weights, limits, y, n_steps, h, kick, drift)
         status[i] = st
         steps[i] = n
-        e1[i] = _energy(loops, params, y, H, G)
+        e1[i] = _energy(loops, params, nodes, weights, y, pts, H, G)
         y_final[i] = y
 
 
@@ -806,8 +858,13 @@ def _params(system: System) -> FloatArray:
     top = system.top
     if top.I1 <= 0.0:  # System already refuses these; kept for objects built around it
         raise InvalidParameterError(f"I1 must be > 0 (units of m0 R^2); got {top.I1!r}.")
-    g = system.gravity
-    return np.array([top.mass, top.moment, top.I1, top.I3, g[0], g[1], g[2]])
+    return model_params(system)
+
+
+def _scratch(nodes: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Work arrays (points, H, G) for the coupling's N nodes."""
+    N = nodes.shape[0]
+    return np.empty((N, 3)), np.empty((N, 3)), np.empty((N, 3, 3))
 
 
 def compiled_energy(system: System, y: ArrayLike) -> FloatArray:
@@ -830,9 +887,9 @@ def compiled_energy(system: System, y: ArrayLike) -> FloatArray:
         raise InvalidParameterError(f"system must be a hovertop.dynamics.System; got {system!r}.")
     loops = loop_table(system.source)
     params = _params(system)
-    H = np.empty(3)
-    G = np.empty((3, 3))
-    return np.array([_energy(loops, params, s, H, G) for s in states])
+    nodes, weights = nodes_of(system.coupling)
+    pts, H, G = _scratch(nodes)
+    return np.array([_energy(loops, params, nodes, weights, s, pts, H, G) for s in states])
 
 
 def default_step(system: System, y0: ArrayLike, order: int = 4) -> float:
@@ -907,7 +964,8 @@ class FastFlight:
     jz : ndarray, shape (k,)
         Vertical angular momentum J_z = m (r x v)_z + L_z at ``t``, units of m0 sqrt(g R^3).
     status : int
-        COMPLETED (0: reached ``t_end``), FELL (1), FLIPPED (2) or ESCAPED (3).
+        COMPLETED (0: reached ``t_end``), FELL (1), FLIPPED (2), ESCAPED (3) or SPUN_DOWN
+        (4: the spin fell below ``FlightLimits.min_spin``).
     t_final : float
         Time the flight ended (``t_end``, or the first step at which a limit was crossed).
     steps : int
@@ -933,18 +991,23 @@ class FastFlight:
 
     @property
     def status_name(self) -> str:
-        """ "completed", "fell", "flipped" or "escaped"."""
+        """ "completed", "fell", "flipped", "escaped" or "spun_down"."""
         return STATUS_NAMES[self.status]
 
     @property
     def energy_drift(self) -> float:
-        """max |E(t) - E(0)| / |E(0)| over the samples (absolute if E(0) = 0)."""
-        return _relative_max(self.energy)
+        """Relative: max |E(t) - E(0)| / |E(0)| over the samples (:func:`relative_drift`)."""
+        return relative_drift(self.energy)
 
     @property
     def jz_drift(self) -> float:
+        """Relative: max |J_z(t) - J_z(0)| / |J_z(0)| over the samples (:func:`relative_drift`)."""
+        return relative_drift(self.jz)
+
+    @property
+    def jz_drift_absolute(self) -> float:
         """max |J_z(t) - J_z(0)| over the samples, units of m0 sqrt(g R^3)."""
-        return float(np.max(np.abs(self.jz - self.jz[0])))
+        return absolute_drift(self.jz)
 
 
 @dataclass(frozen=True, slots=True)
@@ -992,12 +1055,6 @@ class BatchFlights:
     def counts(self) -> dict[str, int]:
         """How many flights ended with each status, by name."""
         return {name: int(np.sum(self.status == code)) for code, name in STATUS_NAMES.items()}
-
-
-def _relative_max(energy: FloatArray) -> float:
-    scale = abs(float(energy[0]))
-    diff = float(np.max(np.abs(energy - energy[0])))
-    return diff / scale if scale > 0 else diff
 
 
 def _states(name: str, y: ArrayLike) -> FloatArray:
@@ -1049,9 +1106,18 @@ def _setup(
     limits: FlightLimits,
     states: FloatArray,
 ) -> tuple[
-    FloatArray, FloatArray, FloatArray, SplittingScheme, float, float, FloatArray, FloatArray
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    SplittingScheme,
+    float,
+    float,
+    FloatArray,
+    FloatArray,
+    FloatArray,
+    FloatArray,
 ]:
-    """Checked inputs: loops, params, limits, scheme, t_end, requested step, kick, drift."""
+    """Checked inputs: loops, params, limits, scheme, t_end, step, kick, drift, nodes, weights."""
     if not isinstance(system, System):
         raise InvalidParameterError(f"system must be a hovertop.dynamics.System; got {system!r}.")
     if not isinstance(limits, FlightLimits):
@@ -1068,8 +1134,17 @@ def _setup(
         else require_positive("dt", dt, "sqrt(R/g)")
     )
     limit_array = np.array(
-        [limits.floor, limits.ceiling, limits.escape_radius, limits.flip_cos, limits.up]
+        [
+            limits.floor,
+            limits.ceiling,
+            limits.escape_radius,
+            limits.flip_cos,
+            limits.up,
+            limits.min_spin,
+            limits.I3,
+        ]
     )
+    nodes, weights = nodes_of(system.coupling)
     return (
         loops,
         params,
@@ -1079,6 +1154,8 @@ def _setup(
         step,
         np.array(chosen.kick),
         np.array(chosen.drift),
+        nodes,
+        weights,
     )
 
 
@@ -1159,7 +1236,7 @@ def fly(
     if state.shape[0] != 1:
         raise InvalidParameterError(f"y0 must have shape (13,); got shape {np.shape(y0)}.")
     limits_ = FlightLimits() if limits is None else limits
-    loops, params, lim, chosen, t_total, step, kick, drift = _setup(
+    loops, params, lim, chosen, t_total, step, kick, drift, nodes, weights = _setup(
         system, t_end, dt, order, scheme, limits_, state
     )
     if sample_dt is None:
@@ -1183,6 +1260,8 @@ def fly(
     status, steps, k = _fly_kernel(
         loops,
         params,
+        nodes,
+        weights,
         lim,
         state[0],
         n_steps,
@@ -1256,7 +1335,7 @@ def fly_batch(
     """
     states = _states("y0s", y0s)
     limits_ = FlightLimits() if limits is None else limits
-    loops, params, lim, chosen, t_total, step, kick, drift = _setup(
+    loops, params, lim, chosen, t_total, step, kick, drift, nodes, weights = _setup(
         system, t_end, dt, order, scheme, limits_, states
     )
     n_steps = _whole_steps(t_total, step)
@@ -1281,7 +1360,21 @@ def fly_batch(
     try:
         with numba.parallel_chunksize(max(1, min(16, k // (8 * n_threads)))):
             _batch_kernel(
-                loops, params, lim, states, n_steps, h, kick, drift, status, steps, y_final, e0, e1
+                loops,
+                params,
+                nodes,
+                weights,
+                lim,
+                states,
+                n_steps,
+                h,
+                kick,
+                drift,
+                status,
+                steps,
+                y_final,
+                e0,
+                e1,
             )
     finally:
         numba.set_num_threads(previous)
