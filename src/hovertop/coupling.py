@@ -26,11 +26,11 @@ import numpy as np
 from hovertop._validation import FloatArray, require_real
 from hovertop.errors import InvalidParameterError
 
-__all__ = ["Coupling", "OffsetDipole", "PointDipole", "Quadrature"]
+__all__ = ["POINT_DIPOLE", "Coupling", "OffsetDipole", "PointDipole", "Quadrature", "nodes_of"]
 
 
 class Coupling(Protocol):
-    """What a coupling provides: body-frame nodes (N, 3), units of R, and weights (N,) summing to 1."""
+    """What a coupling provides: body-frame nodes (N, 3), units of R; weights (N,) summing to 1."""
 
     def body_nodes(self) -> tuple[FloatArray, FloatArray]:
         """(nodes, weights) as C-contiguous float arrays."""
@@ -44,6 +44,10 @@ class PointDipole:
     def body_nodes(self) -> tuple[FloatArray, FloatArray]:
         """One node at (0, 0, 0) with weight 1."""
         return np.zeros((1, 3)), np.ones(1)
+
+
+#: The paper's coupling, the default of :class:`hovertop.dynamics.System`.
+POINT_DIPOLE = PointDipole()
 
 
 @dataclass(frozen=True, slots=True)

@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike
 
 from hovertop import model
 from hovertop._validation import FloatArray, require_finite_array, require_nonnegative, require_real
-from hovertop.coupling import Coupling, PointDipole, nodes_of
+from hovertop.coupling import POINT_DIPOLE, Coupling, nodes_of
 from hovertop.damping import NO_DAMPING, Damping
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import FieldSource
@@ -53,8 +53,8 @@ __all__ = [
     "STATE_SIZE",
     "STATUS_NAMES",
     "FlightLimits",
-    "absolute_drift",
     "System",
+    "absolute_drift",
     "angular_velocity",
     "axis_of",
     "energy",
@@ -95,7 +95,7 @@ class System:
     source: FieldSource
     top: Top
     tilt_deg: float = 0.0
-    coupling: Coupling = PointDipole()
+    coupling: Coupling = POINT_DIPOLE
     damping: Damping = NO_DAMPING
 
     def __post_init__(self) -> None:

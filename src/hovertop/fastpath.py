@@ -66,8 +66,6 @@ from hovertop._validation import FloatArray, require_finite_array, require_posit
 from hovertop.coupling import nodes_of
 from hovertop.dynamics import (
     COMPLETED,
-    absolute_drift,
-    relative_drift,
     ESCAPED,
     FELL,
     FLIPPED,
@@ -76,7 +74,9 @@ from hovertop.dynamics import (
     STATUS_NAMES,
     FlightLimits,
     System,
+    absolute_drift,
     model_params,
+    relative_drift,
 )
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.loop import CurrentLoop
@@ -329,7 +329,12 @@ def _axis(y: FloatArray) -> tuple[float, float, float]:
 
 @_jit(cache=True, inline="always")
 def _fields_at(
-    loops: FloatArray, nodes: FloatArray, y: FloatArray, pts: FloatArray, H: FloatArray, G: FloatArray
+    loops: FloatArray,
+    nodes: FloatArray,
+    y: FloatArray,
+    pts: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
 ) -> None:
     """Field and gradient of the loops at the coupling's nodes (N, 3) for state y (unit q)."""
     nx, ny, nz = _axis(y)

@@ -38,7 +38,7 @@ lifts more. Each edge is classified as a fold of the statics or a spin-window bo
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -46,9 +46,12 @@ from numpy.typing import ArrayLike
 from scipy.optimize import root
 
 from hovertop._validation import FloatArray, require_positive, require_real
+from hovertop.compiled_model import physical_derivatives_many, points_many
+from hovertop.coupling import nodes_of
 from hovertop.dynamics import System, field_and_gradient
 from hovertop.equilibrium import equilibrium_heights
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
+from hovertop.model import N_PARAMS
 from hovertop.stability import Window
 from hovertop.top import Top
 
@@ -65,6 +68,7 @@ __all__ = [
     "closing_tilt",
     "closing_tilt_analysis",
     "continues_from_level",
+    "coupled_equilibrium",
     "default_mass_range",
     "default_search_region",
     "equilibrium_branches",
@@ -72,6 +76,7 @@ __all__ = [
     "jacobian",
     "linear_modes",
     "mass_window_at_spin",
+    "mode_growth_rates",
     "numerical_spin_windows",
     "stable_at_mass",
     "tilt_scan",
@@ -273,7 +278,9 @@ def _basis(n0: FloatArray) -> tuple[FloatArray, FloatArray]:
 class _Linearisation:
     """Equilibria to linearise about, k of them, with their tops: arrays of shape (k,) or (k, 3).
 
-    ``moment`` and ``gravity`` (base axes, units of g) are shared.
+    ``moment`` and ``gravity`` (base axes, units of g) are shared, and so are the coupling's
+    body-frame ``nodes`` (N, 3) and ``weights`` (N,) (default: the point dipole) and the
+    friction ``damping`` (translational, tilt, spin, spin_exponent; paper units, default none).
     """
 
     source: object
@@ -284,10 +291,15 @@ class _Linearisation:
     I3: FloatArray
     position: FloatArray
     axis: FloatArray
+    nodes: FloatArray = field(default_factory=lambda: np.zeros((1, 3)))
+    weights: FloatArray = field(default_factory=lambda: np.ones(1))
+    damping: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.5]))
 
     @classmethod
     def of(cls, system: System, eq: FullEquilibrium) -> _Linearisation:
         top = system.top
+        nodes, weights = nodes_of(system.coupling)
+        d = system.damping
         return cls(
             system.source,
             system.gravity,
@@ -297,32 +309,64 @@ class _Linearisation:
             np.array([top.I3]),
             eq.position[np.newaxis, :],
             eq.axis[np.newaxis, :],
+            nodes,
+            weights,
+            np.array([d.translational, d.tilt, d.spin, d.spin_exponent]),
         )
+
+    def params(self, p: int) -> FloatArray:
+        """:mod:`hovertop.model` params, one row per state: shape (k * p, 11)."""
+        k = self.mass.shape[0]
+        rows = np.empty((k, N_PARAMS))
+        rows[:, 0] = self.mass
+        rows[:, 1] = self.moment
+        rows[:, 2] = self.I1
+        rows[:, 3] = self.I3
+        rows[:, 4:7] = self.gravity
+        rows[:, 7:11] = self.damping
+        return np.repeat(rows, p, axis=0)
 
 
 def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
-    """dq/dt for reduced coordinates q, shape (k, p, 10), about the k equilibria of ``lin``."""
+    """dq/dt for reduced coordinates q, shape (k, p, 10), about the k equilibria of ``lin``.
+
+    The equations are :func:`hovertop.model.physical_derivative` (force, torque, friction;
+    compiled). The spin ell = L . n is held at I3 Omega_s: the torque along n (the spin-down
+    friction, and the finite magnet's quadrature remainder) changes ell only, a slow drift of
+    the spin that the quasi-static linearisation leaves out, so it is removed here
+    (dL/dt - (dL/dt . n) n drives alpha and beta).
+    """
     k, p = q.shape[:2]
     n0 = lin.axis[:, None, :]
     e1_, e2_ = _basis(lin.axis)
     e1, e2 = e1_[:, None, :], e2_[:, None, :]
     ell = (lin.I3 * spin)[:, None, None]
-    mass = lin.mass[:, None, None]
-    I1 = lin.I1[:, None, None]
     r = lin.position[:, None, :] + q[..., 0:3]
     v = q[..., 3:6]
     raw = n0 + q[..., 6:7] * e1 + q[..., 7:8] * e2
     n = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
     L = ell * n + q[..., 8:9] * e1 + q[..., 9:10] * e2
-    H, G = field_and_gradient(lin.source, r.reshape(k * p, 3))  # type: ignore[arg-type]
-    H, G = H.reshape(k, p, 3), G.reshape(k, p, 3, 3)
-    force = lin.moment * np.einsum("kpi,kpij->kpj", n, G) + mass * lin.gravity
-    n_dot = np.cross(L, n) / I1  # omega x n, the n-component of omega drops out
+    N = lin.nodes.shape[0]
+    flat = (k * p, 3)
+    pts = points_many(lin.nodes, r.reshape(flat), n.reshape(flat))
+    H, G = field_and_gradient(lin.source, pts.reshape(k * p * N, 3))  # type: ignore[arg-type]
+    d = physical_derivatives_many(
+        lin.params(p),
+        lin.nodes,
+        lin.weights,
+        r.reshape(flat),
+        v.reshape(flat),
+        n.reshape(flat),
+        L.reshape(flat),
+        np.asarray(H, dtype=float).reshape(k * p, N, 3),
+        np.asarray(G, dtype=float).reshape(k * p, N, 3, 3),
+    ).reshape(k, p, 12)
+    v_dot, n_dot, L_dot = d[..., 3:6], d[..., 6:9], d[..., 9:12]
 
     def dot(a: FloatArray, b: FloatArray) -> FloatArray:
         return np.sum(a * b, axis=-1)
 
-    L_dot = lin.moment * np.cross(n, H)
+    L_dot = L_dot - dot(L_dot, n)[..., None] * n  # ell held fixed (see above)
     nn0 = dot(n, n0)
     a_dot = dot(n_dot, e1) / nn0 - dot(n, e1) * dot(n_dot, n0) / nn0**2
     b_dot = dot(n_dot, e2) / nn0 - dot(n, e2) * dot(n_dot, n0) / nn0**2
@@ -330,7 +374,7 @@ def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
     return np.concatenate(
         [
             v,
-            force / mass,
+            v_dot,
             a_dot[..., None],
             b_dot[..., None],
             dot(ell_term, e1)[..., None],
@@ -361,7 +405,7 @@ def jacobian(system: System, spin: float, equilibrium: FullEquilibrium | None = 
     (truncation O(h^4) ~ 1e-16, rounding ~1e-16/h ~ 1e-12).
     """
     s = require_real("spin", spin, "sqrt(g/R)")
-    eq = equilibrium if equilibrium is not None else full_equilibrium(system)
+    eq = equilibrium if equilibrium is not None else _equilibrium_of(system)
     return _jacobians(_Linearisation.of(system, eq), s)[0]
 
 
@@ -388,8 +432,103 @@ def linear_modes(
     system: System, spin: float, equilibrium: FullEquilibrium | None = None
 ) -> LinearModes:
     """Eigenvalues and stability of the full model linearised at the equilibrium."""
-    eq = equilibrium if equilibrium is not None else full_equilibrium(system)
+    eq = equilibrium if equilibrium is not None else _equilibrium_of(system)
     return _modes_of(np.linalg.eigvals(jacobian(system, spin, eq)), float(spin))
+
+
+def _mode_order(lam: npt_complex) -> npt_complex:
+    """The eigenvalues in the order of :attr:`LinearModes.frequencies`: one of each conjugate
+    pair (the one with Im >= 0), largest |Im| first."""
+    order = np.argsort(-np.abs(lam.imag), kind="stable")
+    picked = []
+    used = np.zeros(lam.size, dtype=bool)
+    for i in order:
+        if used[i]:
+            continue
+        used[i] = True
+        # its partner: the unused eigenvalue nearest to the conjugate
+        rest = np.nonzero(~used)[0]
+        if rest.size:
+            j = rest[np.argmin(np.abs(lam[rest] - np.conj(lam[i])))]
+            used[j] = True
+        picked.append(lam[i] if lam[i].imag >= 0 else np.conj(lam[i]))
+    return np.array(picked)
+
+
+def mode_growth_rates(
+    system: System, spin: float, equilibrium: FullEquilibrium | None = None
+) -> FloatArray:
+    """Real parts of the modes of the linearised full model, with friction, at one spin.
+
+    Parameters
+    ----------
+    system : System
+        Its ``damping`` (translational and tilt drag) enters the linearisation through
+        :mod:`hovertop.model`; the spin-down torque changes only the spin, which the
+        linearisation holds fixed (see :func:`_reduced_rhs`).
+    spin : float
+        Omega_s, units of sqrt(g/R).
+    equilibrium : FullEquilibrium, optional
+        Default: the system's hover (for its coupling).
+
+    Returns
+    -------
+    ndarray, shape (5,)
+        Re(lambda) of each mode, units of sqrt(g/R), positive = growing, in the order of
+        ``linear_modes(...).frequencies`` (largest oscillation frequency first).
+
+    Notes
+    -----
+    Without friction the model is Hamiltonian and the rates are 0 to the finite-difference
+    noise (~1e-10) inside the window. With friction GST (Sec. 4) state that the hover is
+    always unstable: at least one rate is > 0 for any drag > 0.
+    """
+    s = require_real("spin", spin, "sqrt(g/R)")
+    eq = equilibrium if equilibrium is not None else _equilibrium_of(system)
+    lam = np.linalg.eigvals(jacobian(system, s, eq))
+    return np.asarray(_mode_order(lam).real, dtype=float)
+
+
+def _equilibrium_of(system: System) -> FullEquilibrium:
+    """The hover of ``system`` for its coupling (:func:`coupled_equilibrium` unless a point
+    dipole at the centre, whose statics are :func:`full_equilibrium`)."""
+    nodes, _ = nodes_of(system.coupling)
+    if nodes.shape[0] == 1 and not np.any(nodes):
+        return full_equilibrium(system)
+    return coupled_equilibrium(system)
+
+
+def coupled_equilibrium(system: System, guess: FullEquilibrium | None = None) -> FullEquilibrium:
+    """The hover of a top with any coupling: force and transverse torque balance.
+
+    Unknowns: the position r (R) and the tilt (a, b) of the axis about the point dipole's
+    hover (or ``guess``); equations: the net force (m0 g, gravity included) and the torque
+    about the centre of mass perpendicular to the axis (m0 g R), from
+    :func:`hovertop.model.force_torque` with the system's coupling. Solved by
+    ``scipy.optimize.root`` (hybr) to a residual <= 1e-11 max(1, m).
+    """
+    start = guess if guess is not None else full_equilibrium(system)
+    lin = _Linearisation.of(system, start)
+    e1, e2 = (e[0] for e in _basis(start.axis))
+
+    def residual(u: FloatArray) -> FloatArray:
+        q = np.zeros((1, 1, 10))
+        q[0, 0, 0:3] = u[0:3]
+        q[0, 0, 6:8] = u[3:5]
+        f = _reduced_rhs(lin, 0.0, q)[0, 0]
+        # at zero spin and L = 0: f[3:6] = force/m, f[8:10] = transverse torque (e1, e2)
+        return np.concatenate([f[3:6], f[8:10]])
+
+    sol = root(residual, np.zeros(5), method="hybr", tol=1e-14)
+    res = residual(sol.x)
+    norm = float(np.linalg.norm(res[0:3]) * system.top.mass + np.linalg.norm(res[3:5]))
+    if not (sol.success or norm <= _RESIDUAL_TOL * max(1.0, system.top.mass)):
+        raise NoEquilibriumError(
+            f"no hover found for the coupling {system.coupling!r} near the point dipole's "
+            f"(residual {norm:.3g}): {sol.message}"
+        )
+    raw = start.axis + sol.x[3] * e1 + sol.x[4] * e2
+    return FullEquilibrium(start.position + sol.x[0:3], raw / np.linalg.norm(raw), norm)
 
 
 def _modes_of(lam: npt_complex, spin: float) -> LinearModes:
