@@ -13,11 +13,12 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853
+from scipy.optimize import brentq
 
 from hovertop._validation import FloatArray, require_finite_array, require_positive
 from hovertop.dynamics import (
@@ -25,35 +26,103 @@ from hovertop.dynamics import (
     ESCAPED,
     FELL,
     FLIPPED,
+    SPUN_DOWN,
     STATE_SIZE,
     STATUS_NAMES,
     FlightLimits,
     System,
+    absolute_drift,
     axis_of,
     energy,
+    relative_drift,
     rhs,
     vertical_angular_momentum,
 )
 from hovertop.errors import InvalidParameterError
+from hovertop.top import Top
 
 __all__ = [
     "FAILED",
+    "METHODS",
     "LinearMode",
     "ModeMatch",
+    "Solver",
     "SpectralLine",
     "Trajectory",
     "dominant_frequencies",
     "match_modes",
+    "resolve_method",
     "signed_linear_modes",
     "simulate",
     "spectral_lines",
+    "spin_of",
 ]
 
-Method = Literal["fast", "reference"]
+Method = Literal["auto", "fast", "splitting", "reference", "DOP853"]
 #: Largest number of stored samples of one flight (13 floats each: 4e6 samples ~ 0.4 GB).
 MAX_SAMPLES = 4_000_000
 #: Status of a flight whose state stopped being finite (a numerical failure, not a physics end).
 FAILED = "failed"
+
+
+@dataclass(frozen=True, slots=True)
+class Solver:
+    """One integrator of the registry :data:`METHODS` (solvers as data, as solve_ivp's).
+
+    Attributes
+    ----------
+    name : str
+        The canonical name, reported as :attr:`Trajectory.method`.
+    description : str
+        What it is, for messages and ``--help``.
+    """
+
+    name: str
+    description: str
+
+    def refusal(self, system: System) -> str | None:
+        """Why this solver cannot fly ``system`` (None when it can)."""
+        if self.name != "fast":
+            return None
+        from hovertop.fastpath import loop_table
+
+        try:
+            loop_table(system.source)
+        except InvalidParameterError as exc:
+            return str(exc)
+        return None
+
+
+FAST = Solver("fast", "compiled symplectic splitting (hovertop.fastpath)")
+REFERENCE = Solver("reference", "scipy DOP853 on hovertop.dynamics.rhs")
+#: The solvers by every accepted name; "auto" picks "fast" when the source compiles, else
+#: "reference" (see :func:`resolve_method`).
+METHODS: dict[str, Solver] = {
+    "fast": FAST,
+    "splitting": FAST,
+    "reference": REFERENCE,
+    "DOP853": REFERENCE,
+}
+
+
+def resolve_method(system: System, method: str) -> tuple[Solver, str]:
+    """The solver for ``method`` ("auto" or a key of :data:`METHODS`) and a note saying why.
+
+    Raises
+    ------
+    InvalidParameterError
+        For an unknown name.
+    """
+    if method == "auto":
+        reason = FAST.refusal(system)
+        if reason is None:
+            return FAST, f"auto: {FAST.description}, the source compiles"
+        first = reason.split(";")[0]
+        return REFERENCE, f"auto: {REFERENCE.description}, the fast path cannot ({first})"
+    if method not in METHODS:
+        names = ", ".join(repr(k) for k in ("auto", *METHODS))
+        raise InvalidParameterError(f"method must be one of {names}; got {method!r}.")
+    return METHODS[method], ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,22 +132,29 @@ class Trajectory:
     Attributes
     ----------
     t : ndarray, shape (k,)
-        Sample times, units of sqrt(R/g).
+        Sample times, units of sqrt(R/g): 0, the multiples of ``sample_dt`` (the fast path;
+        the reference path spaces them evenly, t_end/round(t_end/sample_dt)) and the end.
     y : ndarray, shape (k, 13)
         States (see :mod:`hovertop.dynamics` for the layout).
     status : str
-        "completed", "fell", "flipped", "escaped", or "failed" (non-finite state).
+        "completed", "fell", "flipped", "escaped", "spun_down" (the spin fell below
+        ``FlightLimits.min_spin``), or "failed" (non-finite state).
     t_survived : float
         Time at which the flight ended (t_end when completed), sqrt(R/g).
     energy_drift : float
-        max |E(t) - E(0)| / |E(0)| over the samples (E includes the spin energy).
+        Relative: max |E(t) - E(0)| / |E(0)| over the samples (E includes the spin energy;
+        :func:`hovertop.dynamics.relative_drift`). With friction it is the energy lost.
     jz_drift : float
-        max |J_z(t) - J_z(0)| / |J_z(0)|, J_z = m (r x v)_z + L_z (conserved when untilted).
+        Relative: max |J_z(t) - J_z(0)| / |J_z(0)|, J_z = m (r x v)_z + L_z (conserved when
+        untilted and undamped); absolute when J_z(0) = 0.
     method : str
-        "fast" or "reference".
+        The solver that flew it: "fast" or "reference".
     message : str
-        Why a "failed" flight failed (empty otherwise). A flight fails when the integrator
-        produces a non-finite state; the samples stop at the last finite one.
+        Which solver ``method="auto"`` chose and why, and why a "failed" flight failed (the
+        integrator produced a non-finite state; the samples stop at the last finite one);
+        empty otherwise.
+    jz_drift_absolute : float
+        max |J_z(t) - J_z(0)|, units of m0 sqrt(g R^3).
     """
 
     t: FloatArray
@@ -89,6 +165,7 @@ class Trajectory:
     jz_drift: float
     method: str
     message: str = ""
+    jz_drift_absolute: float = 0.0
 
     @property
     def position(self) -> FloatArray:
@@ -112,20 +189,24 @@ class Trajectory:
         return np.degrees(np.arccos(np.clip(self.axis[:, 2], -1.0, 1.0)))
 
 
-def _event(limits: FlightLimits, kind: int) -> Callable[[float, FloatArray, System], float]:
-    """A terminal solve_ivp event that crosses zero when ``kind`` happens."""
+def spin_of(trajectory: Trajectory, top: Top) -> FloatArray:
+    """Spin Omega_3 = L . n / I3 at each sample, (k,), units of sqrt(g/R)."""
+    return np.einsum("ki,ki->k", trajectory.y[:, 10:13], trajectory.axis) / top.I3
 
-    def fn(t: float, y: FloatArray, system: System) -> float:
-        if kind == FLIPPED:
-            n_z = axis_of(y[6:10] / np.linalg.norm(y[6:10]))[2]
-            return float(limits.up * n_z - limits.flip_cos)
-        if kind == FELL:
-            return float(y[2] - limits.floor)
-        return float(min(limits.escape_radius - np.hypot(y[0], y[1]), limits.ceiling - y[2]))
 
-    fn.terminal = True  # type: ignore[attr-defined]
-    fn.direction = -1  # type: ignore[attr-defined]
-    return fn
+_KINDS = (FLIPPED, SPUN_DOWN, FELL, ESCAPED)  # the order of FlightLimits.classify
+
+
+def _event_value(limits: FlightLimits, kind: int, y: FloatArray) -> float:
+    """Crosses zero downwards when ``kind`` happens."""
+    if kind == FLIPPED:
+        n_z = axis_of(y[6:10] / np.linalg.norm(y[6:10]))[2]
+        return float(limits.up * n_z - limits.flip_cos)
+    if kind == SPUN_DOWN:
+        return limits.spin_of(y) - limits.min_spin
+    if kind == FELL:
+        return float(y[2] - limits.floor)
+    return float(min(limits.escape_radius - np.hypot(y[0], y[1]), limits.ceiling - y[2]))
 
 
 def _invariants(system: System, y: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -135,12 +216,20 @@ def _invariants(system: System, y: FloatArray) -> tuple[FloatArray, FloatArray]:
     return e, jz
 
 
-def _relative_drift(values: FloatArray) -> float:
-    """max |v - v0| / |v0| (absolute when v0 = 0; 0 for a single sample)."""
-    if values.size < 2:
-        return 0.0
-    scale = abs(float(values[0]))
-    return float(np.max(np.abs(values - values[0])) / (scale if scale > 0 else 1.0))
+class _Progress:
+    """Calls ``progress(i / chunks)`` once as the flight passes each i T / chunks."""
+
+    def __init__(self, progress: Callable[[float], None] | None, chunks: int, T: float) -> None:
+        self.progress, self.chunks, self.T, self.done = progress, chunks, T, 0
+
+    def at(self, t: float) -> None:
+        if self.progress is None:
+            return
+        while self.done < self.chunks and t >= self.T * (self.done + 1) / self.chunks * (
+            1.0 - 1e-12
+        ):
+            self.done += 1
+            self.progress(self.done / self.chunks)
 
 
 def simulate(
@@ -148,7 +237,7 @@ def simulate(
     y0: ArrayLike,
     t_end: float,
     *,
-    method: Method = "fast",
+    method: Method | str = "auto",
     limits: FlightLimits | None = None,
     sample_dt: float = 0.05,
     rtol: float = 1e-10,
@@ -163,21 +252,29 @@ def simulate(
     Parameters
     ----------
     system : System
+        Source, top, tilt, coupling and damping; the flight integrates
+        :mod:`hovertop.model`'s equations with them.
     y0 : array_like, shape (13,)
         Initial state (see :func:`hovertop.dynamics.initial_state`).
     t_end : float
         Length of the flight, units of sqrt(R/g).
-    method : {"fast", "reference"}
-        Compiled symplectic splitting, or scipy ``solve_ivp`` DOP853 (``rtol``, ``atol``).
+    method : {"auto", "fast", "splitting", "reference", "DOP853"}
+        A solver of :data:`METHODS`: the compiled symplectic splitting ("fast", alias
+        "splitting"; friction as an exactly solved sub-flow), or scipy's DOP853 ("reference",
+        alias "DOP853"; ``rtol``, ``atol``). "auto" (default) takes the fast path when the
+        source compiles, else the reference path, and says which and why in
+        :attr:`Trajectory.message`.
     limits : FlightLimits, optional
-        Where the flight is stopped and with which status.
+        Where the flight is stopped and with which status (``min_spin`` for spun_down).
     sample_dt : float
         Spacing of the returned samples, sqrt(R/g) (resolve the fastest mode you analyse).
     dt, order :
-        Step and order (2, 4 or 6) of the fast path; ``dt`` defaults to its own choice.
+        Step and order (2, 4 or 6) of the fast path; ``dt`` defaults to
+        :func:`hovertop.fastpath.default_step` at ``y0``.
     progress : callable, optional
-        Called with the fraction done after each of ``chunks`` pieces of the flight; finished
-        pieces are kept if a later one fails.
+        Called with the fraction done, i / ``chunks``, as the flight passes each of ``chunks``
+        marks. It does not change the samples: the same times and states (to rounding) as
+        without it.
 
     Returns
     -------
@@ -188,8 +285,7 @@ def simulate(
         raise InvalidParameterError(f"y0 must have shape (13,); got shape {y_start.shape}.")
     T = require_positive("t_end", t_end, "sqrt(R/g)")
     require_positive("sample_dt", sample_dt, "sqrt(R/g)")
-    if method not in ("fast", "reference"):
-        raise InvalidParameterError(f"method must be one of 'fast', 'reference'; got {method!r}.")
+    solver, note = resolve_method(system, str(method))
     if limits is None:  # upright is the sense the top starts in (down above an upward field)
         n_z0 = axis_of(y_start[6:10] / np.linalg.norm(y_start[6:10]))[2]
         limits = FlightLimits(up=1.0 if n_z0 >= 0 else -1.0)
@@ -201,66 +297,47 @@ def simulate(
             f"{T:g} / {sample_dt:g} = {n_samples:.3g}. Raise sample_dt."
         )
     n_chunks = max(1, int(chunks)) if progress is not None else 1
-    edges = np.linspace(0.0, T, n_chunks + 1)
-    times: list[FloatArray] = [np.array([0.0])]
-    states: list[FloatArray] = [y_start[np.newaxis, :]]
+    marks = _Progress(progress, n_chunks, T)
     e0, jz0 = _invariants(system, y_start[np.newaxis, :])
-    energies: list[FloatArray] = [e0]
-    momenta: list[FloatArray] = [jz0]
     status = lim.classify(y_start)  # a start already past a limit ends at t = 0
     message = ""
+    t_seg, y_seg = np.empty(0), np.empty((0, STATE_SIZE))
+    e_seg, jz_seg = np.empty(0), np.empty(0)
+    t_now = 0.0
     if status == COMPLETED and not (np.isfinite(e0[0]) and np.isfinite(jz0[0])):
         status, message = -1, "the energy of the initial state is not finite"
-    t_now = 0.0
-    y_now = y_start
-    for a, b in itertools.pairwise(edges):
-        if status != COMPLETED:
-            break
-        try:
-            if method == "reference":
-                t_seg, y_seg, status, t_now = _reference_segment(
-                    system, y_now, a, b, lim, sample_dt, rtol, atol
-                )
-                e_seg, jz_seg = _invariants(system, y_seg)
-            else:
-                t_seg, y_seg, e_seg, jz_seg, status, t_now = _fast_segment(
-                    system, y_now, a, b, lim, sample_dt, dt, order
-                )
-        except _NonFiniteStateError as exc:  # the samples of this piece are lost
-            status, message, t_now = -1, str(exc), exc.t
-            break
-        except (ArithmeticError, ValueError) as exc:  # the fast path's NaN step counts
-            if isinstance(exc, InvalidParameterError):
-                raise
-            status, message = -1, f"the integration broke down after t = {t_now:.6g} ({exc})"
-            break
+    elif status == COMPLETED:
+        if solver is REFERENCE:
+            t_seg, y_seg, status, t_now, message = _reference_flight(
+                system, y_start, T, lim, sample_dt, rtol, atol, marks
+            )
+            e_seg, jz_seg = _invariants(system, y_seg)
+        else:
+            t_seg, y_seg, e_seg, jz_seg, status, t_now, message = _fast_flight(
+                system, y_start, T, lim, sample_dt, dt, order, n_chunks, marks
+            )
         finite = np.all(np.isfinite(y_seg), axis=1) & np.isfinite(e_seg) & np.isfinite(jz_seg)
         if not np.all(finite):  # keep the finite samples before the first bad one
             first_bad = int(np.argmin(finite))
-            bad_t = float(t_seg[first_bad - 1]) if first_bad else float(a)  # last finite
+            bad_t = float(t_seg[first_bad - 1]) if first_bad else 0.0  # last finite
             t_seg, y_seg = t_seg[:first_bad], y_seg[:first_bad]
             e_seg, jz_seg = e_seg[:first_bad], jz_seg[:first_bad]
             status = -1
             message = f"the state became non-finite (NaN or inf) after t = {bad_t:.6g} sqrt(R/g)"
             t_now = bad_t
-        if t_seg.size:
-            times.append(t_seg)
-            states.append(y_seg)
-            energies.append(e_seg)
-            momenta.append(jz_seg)
-            y_now = y_seg[-1]
-        if progress is not None:
-            progress(float(t_now / T))
     failed = status == -1
+    energies = np.concatenate([e0, e_seg])
+    momenta = np.concatenate([jz0, jz_seg])
     return Trajectory(
-        t=np.concatenate(times),
-        y=np.concatenate(states),
+        t=np.concatenate([[0.0], t_seg]),
+        y=np.concatenate([y_start[np.newaxis, :], y_seg]),
         status=FAILED if failed else STATUS_NAMES[status],
         t_survived=float(t_now if status != COMPLETED else T),
-        energy_drift=_relative_drift(np.concatenate(energies)),
-        jz_drift=_relative_drift(np.concatenate(momenta)),
-        method=method,
-        message=message,
+        energy_drift=relative_drift(energies),
+        jz_drift=relative_drift(momenta),
+        method=solver.name,
+        message="; ".join(m for m in (note, message) if m),
+        jz_drift_absolute=absolute_drift(momenta),
     )
 
 
@@ -285,69 +362,131 @@ def _checked_rhs(t: float, y: FloatArray, system: System) -> FloatArray:
     return out
 
 
-def _reference_segment(
+def _reference_flight(
     system: System,
     y0: FloatArray,
-    t0: float,
-    t1: float,
+    T: float,
     limits: FlightLimits,
     sample_dt: float,
     rtol: float,
     atol: float,
-) -> tuple[FloatArray, FloatArray, int, float]:
-    kinds = (FLIPPED, FELL, ESCAPED)
-    events = [_event(limits, k) for k in kinds]
-    n = max(1, round((t1 - t0) / sample_dt))
-    t_eval = np.linspace(t0, t1, n + 1)[1:]
-    sol = solve_ivp(
-        _checked_rhs,
-        (t0, t1),
-        y0,
-        method="DOP853",
-        rtol=rtol,
-        atol=atol,
-        t_eval=t_eval,
-        events=events,
-        args=(system,),
-    )
-    if sol.status == -1:
-        raise InvalidParameterError(f"the reference integration failed: {sol.message}")
-    status, t_end = COMPLETED, t1
-    ts = np.asarray(sol.t, dtype=float)
-    # solve_ivp leaves y as an empty list when an event ends the segment before any t_eval
-    ys = np.asarray(sol.y, dtype=float).T if ts.size else np.empty((0, STATE_SIZE))
-    for kind, t_ev, y_ev in zip(kinds, sol.t_events, sol.y_events, strict=True):
-        if t_ev.size:
-            status, t_end = kind, float(t_ev[0])
-            ts = np.append(ts[ts < t_end], t_end)
-            ys = np.vstack([ys[: ts.size - 1], y_ev[0]])
-            break
-    return ts, ys, status, t_end
+    marks: _Progress,
+) -> tuple[FloatArray, FloatArray, int, float, str]:
+    """DOP853 stepped by hand: samples at an even grid by dense output, events by brentq.
+
+    The same steps whether or not progress is reported (it is read off the solver's time).
+    A non-finite state keeps the samples before it. Returns (t, y, status, t_end, message).
+    """
+    n = max(1, round(T / sample_dt))
+    grid = np.linspace(0.0, T, n + 1)[1:]
+    solver = DOP853(lambda t, y: _checked_rhs(t, y, system), 0.0, y0, T, rtol=rtol, atol=atol)
+    kinds = [k for k in _KINDS if k != SPUN_DOWN or limits.min_spin > 0.0]
+    g_old = [_event_value(limits, k, y0) for k in kinds]
+    ts: list[float] = []
+    ys: list[FloatArray] = []
+    i = 0
+    while solver.status == "running":
+        try:
+            solver.step()
+        except _NonFiniteStateError as exc:
+            return (*_stacked(ts, ys), -1, float(ts[-1]) if ts else 0.0, str(exc))
+        if solver.status == "failed":
+            raise InvalidParameterError(f"the reference integration failed: {solver.message}")
+        t_old, t_new = float(solver.t_old), float(solver.t)
+        dense = solver.dense_output()
+        g_new = [_event_value(limits, k, solver.y) for k in kinds]
+        hits = []
+        for kind, a, b in zip(kinds, g_old, g_new, strict=True):
+            if a >= 0.0 and b <= 0.0 and a != b:  # downward crossing (direction -1)
+
+                def g(t: float, kind: int = kind, dense: Any = dense) -> float:
+                    return _event_value(limits, kind, dense(t))
+
+                hits.append((brentq(g, t_old, t_new, xtol=4 * np.finfo(float).eps), kind))
+        g_old = g_new
+        stop = min(hits) if hits else None
+        t_last = t_new if stop is None else stop[0]
+        j = i + int(np.searchsorted(grid[i:], t_last, side="right"))
+        if j > i:
+            block = np.atleast_2d(dense(grid[i:j]).T)
+            ts.extend(grid[i:j].tolist())
+            ys.extend(block)
+            i = j
+        if stop is not None:
+            t_ev, kind = stop
+            if not ts or ts[-1] < t_ev:
+                ts.append(t_ev)
+                ys.append(dense(t_ev))
+            marks.at(t_ev)
+            return (*_stacked(ts, ys), kind, t_ev, "")
+        marks.at(t_new)
+    marks.at(T)
+    return (*_stacked(ts, ys), COMPLETED, T, "")
 
 
-def _fast_segment(
+def _stacked(ts: list[float], ys: list[FloatArray]) -> tuple[FloatArray, FloatArray]:
+    if not ts:
+        return np.empty(0), np.empty((0, STATE_SIZE))
+    return np.asarray(ts, dtype=float), np.asarray(ys, dtype=float).reshape(-1, STATE_SIZE)
+
+
+def _fast_flight(
     system: System,
     y0: FloatArray,
-    t0: float,
-    t1: float,
+    T: float,
     limits: FlightLimits,
     sample_dt: float,
     dt: float | None,
     order: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, int, float]:
-    from hovertop.fastpath import fly
+    n_chunks: int,
+    marks: _Progress,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, int, float, str]:
+    """The fast path in ``n_chunks`` pieces that end on the sample grid, with one fixed step.
 
-    flight = fly(system, y0, t1 - t0, dt=dt, order=order, sample_dt=sample_dt, limits=limits)
-    t = flight.t + t0
-    keep = t > t0
-    return (
-        t[keep],
-        flight.y[keep],
-        flight.energy[keep],
-        flight.jz[keep],
-        int(flight.status),
-        float(t0 + flight.t_final),
-    )
+    The step is chosen once (``dt`` or the default at ``y0``), so the pieces take the steps
+    one flight would take and the samples are the same (times snapped to the grid).
+    Returns (t, y, energy, J_z, status, t_end, message).
+    """
+    from hovertop.fastpath import default_step, fly
+
+    step = default_step(system, y0, order) if dt is None else dt
+    n_grid = T / sample_dt
+    edges = [sample_dt * round(n_grid * i / n_chunks) for i in range(n_chunks)] + [T]
+    edges = sorted({e for e in edges if 0.0 <= e <= T})
+    out: list[list[FloatArray]] = [[], [], [], []]
+    y_now, t_now, status = y0, 0.0, COMPLETED
+    for a, b in itertools.pairwise(edges):
+        if b - a <= 0.0:
+            continue
+        try:
+            flight = fly(
+                system, y_now, b - a, dt=step, order=order, sample_dt=sample_dt, limits=limits
+            )
+        except (ArithmeticError, ValueError) as exc:  # the fast path's NaN step counts
+            if isinstance(exc, InvalidParameterError):
+                raise
+            message = f"the integration broke down after t = {t_now:.6g} ({exc})"
+            return (*_joined(out), -1, t_now, message)
+        t = a + flight.t[1:]
+        k = np.rint(t / sample_dt)
+        on_grid = np.abs(t - k * sample_dt) <= 1e-9 * sample_dt
+        t = np.where(on_grid, k * sample_dt, t)
+        if flight.status == COMPLETED or abs(t[-1] - b) <= 1e-9 * sample_dt:
+            t[-1] = b if abs(t[-1] - b) <= 1e-9 * sample_dt else t[-1]
+        for lst, arr in zip(out, (t, flight.y[1:], flight.energy[1:], flight.jz[1:]), strict=True):
+            lst.append(arr)
+        y_now, t_now, status = flight.y[-1], float(t[-1]), int(flight.status)
+        marks.at(t_now)
+        if status != COMPLETED or not np.all(np.isfinite(y_now)):
+            break
+    return (*_joined(out), status, t_now if status != COMPLETED else T, "")
+
+
+def _joined(out: list[list[FloatArray]]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    if not out[0]:
+        return np.empty(0), np.empty((0, STATE_SIZE)), np.empty(0), np.empty(0)
+    t, y, e, jz = (np.concatenate(lst) for lst in out)
+    return t, y, e, jz
 
 
 def dominant_frequencies(
