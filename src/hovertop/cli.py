@@ -360,6 +360,38 @@ def _loop_hover(args: argparse.Namespace) -> tuple[Any, float, Any]:
     return loop, height, _top_from_flags(args, equilibrium_mass(loop, height))
 
 
+def _add_drag_flags(parser: argparse.ArgumentParser) -> None:
+    """--drag-translational-per-s and --drag-tilt-per-s (issue 8: damped linear analysis)."""
+    parser.add_argument(
+        "--drag-translational-per-s",
+        dest="drag_translational",
+        type=_number("1/s", 0.0, 1e6),
+        default=0.0,
+        help="translational drag c_t/m, 1/s in the SI mode; in the loop mode in the paper's "
+        "units sqrt(g/R) (default 0). Adds mode_growth_rates(_per_s) to the JSON",
+    )
+    parser.add_argument(
+        "--drag-tilt-per-s",
+        dest="drag_tilt",
+        type=_number("1/s", 0.0, 1e6),
+        default=0.0,
+        help="tilt drag divided by I1 (torque -I1 B omega_perp), 1/s in the SI mode; in the "
+        "loop mode in units of sqrt(g/R) (default 0)",
+    )
+
+
+def _growth_rates(top: Any, field: Any, spin: float, args: argparse.Namespace, w0: float) -> Any:
+    """Real parts of the modes (damped Eq. 16) in the order of mode_frequencies, per unit time
+    (w0 = 1: loop mode, sqrt(g/R); w0 = omega0: the SI mode, 1/s); the flags are per the same
+    unit."""
+    from hovertop.stability import damped_mode_growth_rates
+
+    rates = damped_mode_growth_rates(
+        top, field, spin, args.drag_translational / w0, args.drag_tilt / w0
+    )
+    return [float(r) * w0 for r in rates]
+
+
 def _window_loop(args: argparse.Namespace) -> int:
     from hovertop._validation import require_real
     from hovertop.stability import mode_frequencies, spin_windows
@@ -400,6 +432,10 @@ def _window_loop(args: argparse.Namespace) -> int:
             doc["mode_spin_sqrt_g_over_R"] = spin
             doc["mode_frequencies_sqrt_g_over_R"] = real
             doc["mode_growth_rates_sqrt_g_over_R"] = [abs(x) for x in imag_parts]
+            # issue 8: signed real parts with friction (positive = growing), same order
+            doc["mode_growth_rates"] = _growth_rates(top, field, spin, args, 1.0)
+            doc["drag_translational"] = args.drag_translational
+            doc["drag_tilt"] = args.drag_tilt
         print(json.dumps(doc, indent=2))
         return 0
     print(f"Current-loop base, top hovering at h = {height:g} R (units: g = R = 1)")
@@ -481,6 +517,14 @@ def _window_si(args: argparse.Namespace) -> int:
             "curvature_T_per_m2": curvature,
             "K_T_per_m2": curvature / 2.0,
         }
+        if report.spin_rad_s is not None:  # issue 8: damped real parts, 1/s, positive = growing
+            top, field = problem.dimensionless()
+            w0 = problem.scales.omega0
+            doc["mode_growth_rates_per_s"] = _growth_rates(
+                top, field, report.spin_rad_s / w0, args, w0
+            )
+            doc["drag_translational_per_s"] = args.drag_translational
+            doc["drag_tilt_per_s"] = args.drag_tilt
         if intrinsic is not None:
             doc |= intrinsic
         print(json.dumps(doc, indent=2))
@@ -1728,6 +1772,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --intrinsic: gamma, rad/(s T), signed (default: the electron spin's "
         "g_e mu_B/hbar, CODATA via scipy.constants, negative)",
     )
+    _add_drag_flags(w)
     w.add_argument("--json", action="store_true", help="print JSON instead of text")
     w.set_defaults(func=_cmd_window)
 
@@ -1762,9 +1807,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sim.add_argument(
         "--method",
-        choices=("fast", "reference"),
+        choices=("fast", "reference", "auto"),
         default="fast",
-        help="compiled symplectic splitting or scipy DOP853; default %(default)s",
+        help="compiled symplectic splitting, scipy DOP853, or auto (fast when the source "
+        "compiles); default %(default)s",
     )
     sim.add_argument(
         "--sample-dt",

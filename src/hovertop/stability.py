@@ -22,13 +22,15 @@ with no scan over spins.
 
 from __future__ import annotations
 
+import itertools
+
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 from numpy.typing import ArrayLike
 
-from hovertop._validation import FloatArray, require_real
+from hovertop._validation import FloatArray, require_nonnegative, require_real
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
 from hovertop.top import Top
@@ -39,6 +41,8 @@ __all__ = [
     "SecularCoefficients",
     "Window",
     "boundary_branches",
+    "damped_mode_growth_rates",
+    "damped_secular_roots",
     "homogeneous_minimum_spin",
     "mode_frequencies",
     "secular_coefficients",
@@ -556,3 +560,70 @@ def mode_frequencies(top: Top, field: AxialField, spin: float) -> Modes:
             labels.append(VIBRATIONAL)
     stable = bool(UNSTABLE not in labels and kernel.vertically_stable[0])
     return Modes(spin=s, frequencies=roots, labels=tuple(labels), stable=stable)
+
+
+# --------------------------------------------------------------------------------------------
+# Eq. (16) with friction
+# --------------------------------------------------------------------------------------------
+
+
+def damped_secular_roots(
+    top: Top, field: AxialField, spin: float, translational: float = 0.0, tilt: float = 0.0
+) -> ComplexArray:
+    """Roots omega of the secular equation (Eq. 16) with translational and tilt drag.
+
+    Parameters
+    ----------
+    top : Top
+    field : AxialField
+        H, H', H'' at the hover point.
+    spin : float
+        Omega_s, units of sqrt(g/R).
+    translational, tilt : float
+        c_t/m and the tilt drag / I1 (:class:`hovertop.damping.Damping`), units of sqrt(g/R)
+        (>= 0).
+
+    Returns
+    -------
+    ndarray of complex, shape (4,) (3 when I1 = 0)
+        Modes xi, zeta ~ exp(i omega t); Re omega is the signed frequency, -Im omega the
+        growth rate (sqrt(g/R), positive = growing).
+
+    Notes
+    -----
+    Eq. (16) factorises as 2 (m w^2 - mu H''/2)(I1 w^2 - I3 Omega_s w - mu H) - mu^2 H'^2/2 = 0
+    (paper signs, H < 0). The drag -m c v on xi = x + i y and the torque -I1 beta omega_perp
+    on zeta = n_x + i n_y enter as m xi'' + m c xi' and I1 zeta'' + I1 beta zeta', i.e.
+    m w^2 -> m w^2 - i m c w and I1 w^2 -> I1 w^2 - i I1 beta w.
+    """
+
+    s = require_real("spin", spin, "sqrt(g/R)")
+    c = require_nonnegative("translational", translational, "sqrt(g/R)")
+    b = require_nonnegative("tilt", tilt, "sqrt(g/R)")
+    H, dH, d2H = _paper_sign(field)
+    m, mu, I1, I3 = top.mass, top.moment, top.I1, top.I3
+    lateral = np.array([m, -1j * m * c, -mu * d2H / 2.0])
+    tilting = np.array([I1, -1j * I1 * b - I3 * s, -mu * H])
+    poly = 2.0 * np.polymul(lateral, tilting)
+    poly[-1] -= mu * mu * dH * dH / 2.0
+    return np.roots(np.trim_zeros(poly, "f")).astype(np.complex128)
+
+
+def damped_mode_growth_rates(
+    top: Top, field: AxialField, spin: float, translational: float = 0.0, tilt: float = 0.0
+) -> FloatArray:
+    """Growth rates -Im omega of the damped Eq. (16), in the order of :func:`mode_frequencies`.
+
+    Each undamped root (``mode_frequencies(top, field, spin).frequencies``) is paired with a
+    damped root so that the total distance is least (all pairings of the 4 roots are tried).
+    Units of sqrt(g/R); positive = growing.
+    """
+    undamped = mode_frequencies(top, field, spin).frequencies
+    damped = damped_secular_roots(top, field, spin, translational, tilt)
+    if damped.size != undamped.size:  # pragma: no cover - same degree by construction
+        raise ValueError("the damped and undamped secular equations differ in degree")
+    best = min(
+        itertools.permutations(range(damped.size)),
+        key=lambda p: float(np.sum(np.abs(damped[list(p)] - undamped))),
+    )
+    return np.asarray(-damped[list(best)].imag, dtype=float)
