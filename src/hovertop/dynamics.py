@@ -238,6 +238,21 @@ def _points(system: System, nodes: FloatArray, y: FloatArray) -> FloatArray:
     return pts
 
 
+def _force_torque(system: System, r: FloatArray, n: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Force (Eq. 3, with gravity; m0 g) and torque about the centre (Eq. 4; m0 g R) at (r, n).
+
+    :func:`hovertop.model.force_torque` with the system's coupling (friction not included).
+    """
+    nodes, weights = nodes_of(system.coupling)
+    n = np.asarray(n, dtype=float)
+    pts = np.empty((nodes.shape[0], 3))
+    model.coupling_points(nodes, r[0], r[1], r[2], n[0], n[1], n[2], pts)
+    H, G = field_and_gradient(system.source, pts)
+    ft = np.empty(6)
+    model.force_torque(model_params(system), nodes, weights, n[0], n[1], n[2], H, G, ft)
+    return ft[0:3], ft[3:6]
+
+
 def rhs(t: float, y: FloatArray, system: System) -> FloatArray:
     """Time derivative of the state (13,) (Eqs. 5 and 6 with friction); fits ``solve_ivp``.
 

@@ -59,7 +59,8 @@ from hovertop._validation import (
 from hovertop.dynamics import field_and_gradient
 from hovertop.equilibrium import scanned_roots
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
-from hovertop.linearize import STABILITY_TOLERANCE, LinearModes, _basis
+from hovertop.linearize import STABILITY_TOLERANCE, LinearModes, _Linearisation
+from hovertop.linearize import _reduced_rhs as _lin_reduced_rhs
 from hovertop.stability import SecularCoefficients, Window, spin_window_kernel
 from hovertop.top import Top
 
@@ -665,24 +666,24 @@ def reduced_rhs(
     q = (dr, v, a, b, alpha, beta) about the pose (``position``, ``axis``) at spin Omega_s
     (units of sqrt(g/R)): n = (n0 + a e1 + b e2)/|.|, L = I3 Omega_s n + alpha e1 + beta e2.
     The force is the finite magnet's plus m ``gravity`` (units of g), the torque the finite
-    magnet's about the centre of mass; I1, I3 and the mass from ``top``.
+    magnet's about the centre of mass; I1, I3 and the mass from ``top``, the moment from
+    ``magnet``. The equations are :mod:`hovertop.model`'s with the magnet's quadrature as the
+    coupling (:func:`hovertop.linearize._reduced_rhs`, which holds L . n fixed).
     """
-    n0 = np.asarray(axis, dtype=float)
-    e1, e2 = (e[0] for e in _basis(n0))  # _basis is batched: shape (1, 3) for one axis
-    ell = top.I3 * spin
-    r = np.asarray(position, dtype=float) + q[:, 0:3]
-    v = q[:, 3:6]
-    raw = n0 + q[:, 6:7] * e1 + q[:, 7:8] * e2
-    n = raw / np.linalg.norm(raw, axis=1, keepdims=True)
-    L = ell * n + q[:, 8:9] * e1 + q[:, 9:10] * e2
-    F, T = force_torque(source, magnet, r, n)
-    force = F + top.mass * np.asarray(gravity, dtype=float)
-    n_dot = np.cross(L, n) / top.I1  # omega x n; the n-component of omega drops out
-    nn0 = n @ n0
-    a_dot = (n_dot @ e1) / nn0 - (n @ e1) * (n_dot @ n0) / nn0**2
-    b_dot = (n_dot @ e2) / nn0 - (n @ e2) * (n_dot @ n0) / nn0**2
-    ell_term = T - ell * n_dot
-    return np.column_stack([v, force / top.mass, a_dot, b_dot, ell_term @ e1, ell_term @ e2])
+    nodes, weights = magnet.nodes()
+    lin = _Linearisation(
+        source,
+        np.asarray(gravity, dtype=float),
+        magnet.moment,
+        np.array([top.mass]),
+        np.array([top.I1]),
+        np.array([top.I3]),
+        np.asarray(position, dtype=float)[np.newaxis, :],
+        np.asarray(axis, dtype=float)[np.newaxis, :],
+        np.ascontiguousarray(nodes),
+        np.ascontiguousarray(weights),
+    )
+    return _lin_reduced_rhs(lin, float(spin), np.asarray(q, dtype=float)[np.newaxis])[0]
 
 
 def jacobian(source: Any, magnet: FiniteMagnet, top: Top, height: float, spin: float) -> FloatArray:
