@@ -23,7 +23,6 @@ with no scan over spins.
 from __future__ import annotations
 
 import itertools
-
 from dataclasses import dataclass
 
 import numpy as np
