@@ -453,6 +453,14 @@ def _window_loop(args: argparse.Namespace) -> int:
         for f, label in zip(modes.frequencies, modes.labels, strict=True):
             imag = f"  (growth rate {abs(f.imag):.4g})" if f.imag else ""
             print(f"    omega = {f.real:+.6g} sqrt(g/R)  {label}{imag}")
+        if args.drag_translational or args.drag_tilt:
+            rates = _growth_rates(top, field, spin, args, 1.0)
+            print(
+                f"  with drag c_t/m = {args.drag_translational:g}, tilt {args.drag_tilt:g} "
+                "sqrt(g/R): Re lambda per mode (sqrt(g/R), positive = growing):"
+            )
+            for label, rate in zip(modes.labels, rates, strict=True):
+                print(f"    {rate:+.4g}  {label}")
     return 0
 
 
@@ -546,6 +554,13 @@ def _window_si(args: argparse.Namespace) -> int:
         print(f"  mode frequencies at {report.spin_rad_s:.5g} rad/s (Hz, signed by sense):")
         for f, label in zip(report.mode_frequencies_Hz, report.mode_labels, strict=True):
             print(f"    {f:+.5g} Hz  {label}")
+        if args.drag_translational or args.drag_tilt:
+            top, field = problem.dimensionless()
+            w0 = problem.scales.omega0
+            rates = _growth_rates(top, field, report.spin_rad_s / w0, args, w0)
+            print("  with drag: Re lambda per mode (1/s, positive = growing):")
+            for label, rate in zip(report.mode_labels, rates, strict=True):
+                print(f"    {rate:+.4g} 1/s  {label}")
     if intrinsic is not None:
         _print_intrinsic(intrinsic)
     return 0
