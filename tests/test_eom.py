@@ -125,6 +125,26 @@ def test_offset_dipole_flights_agree_between_integrators() -> None:
     np.testing.assert_allclose(fast.position, ref.position, atol=1e-8)
 
 
+def test_finite_magnet_flights_agree_between_integrators() -> None:
+    """The compiled splitting with a quadrature coupling against DOP853 on the plain model."""
+    magnet = FiniteMagnet(
+        outer_radius=0.1,
+        thickness=0.04,
+        offset=0.01,
+        radial_order=2,
+        axial_order=2,
+        azimuthal_order=4,
+    )
+    system = System(LOOP, TOP, coupling=Quadrature.of(magnet))
+    eq = coupled_equilibrium(system)
+    y0 = initial_state(TOP, eq.position + np.array([0.002, 0.0, 0.001]), spin=SPIN)
+    fast = simulate(system, y0, 2.0, method="fast", sample_dt=0.5)
+    ref = simulate(system, y0, 2.0, method="reference", sample_dt=0.5)
+    assert fast.energy_drift < 1e-9  # the splitting stays symplectic with any coupling
+    np.testing.assert_allclose(fast.position, ref.position, atol=1e-8)
+    np.testing.assert_allclose(fast.axis, ref.axis, atol=1e-7)
+
+
 # ----------------------------------------------------------------------------- friction
 
 
