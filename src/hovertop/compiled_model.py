@@ -10,15 +10,17 @@ only. The compiled functions are inlined into the integrator's kernels
 Besides the model itself, two batch helpers serve the linearisation: :func:`points_many`
 (where the field is needed for k states) and :func:`physical_derivatives_many`.
 
-Note: numba's on-disk cache of a kernel that inlines these functions does not notice a change
-of ``model.py``; after editing it, touch the kernel's module (or delete its ``__pycache__``
-``*.nbi``/``*.nbc`` files).
+numba's on-disk cache of a kernel that inlines these functions checks only the kernel's own
+source file, not ``model.py``; so at import, cached kernels of the modules that inline the
+model (:data:`_INLINING`) that are older than ``model.py`` are deleted and recompile.
 """
 
 from __future__ import annotations
 
+import os
 import types
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
@@ -42,6 +44,27 @@ __all__ = [
 ]
 
 _F = TypeVar("_F", bound=Callable[..., Any])
+
+#: Modules whose cached numba kernels inline the model's functions.
+_INLINING = ("compiled_model", "fastpath")
+
+
+def _drop_stale_caches() -> None:
+    """Delete cached kernels (index files) of :data:`_INLINING` older than ``model.py``."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return  # a relocated cache: numba's own checks only
+    source = Path(model.__file__)
+    try:
+        stamp = source.stat().st_mtime
+        for name in _INLINING:
+            for index in (source.parent / "__pycache__").glob(f"{name}.*.nbi"):
+                if index.stat().st_mtime < stamp:
+                    index.unlink()
+    except OSError:  # read-only install or a race with another process: nothing to do
+        return
+
+
+_drop_stale_caches()
 
 
 def _compile_model() -> dict[str, Any]:
