@@ -279,15 +279,17 @@ def test_flight_envelopes_grow_and_decay_at_the_linear_rates() -> None:
     assert flight.status_name == "completed"
     xi = np.abs(flight.y[:, 0] + 1j * flight.y[:, 1])
     # the precession is circular, so |x + i y| is the envelope; the other modes are not
-    # excited (linear order), nonlinear terms are ~1e-4 relative: 2 % covers the fit
-    assert _fitted_rate(flight.t, xi) == pytest.approx(lam[grow].real, rel=0.02)
+    # excited (linear order): measured 6e-8 relative, 1e-4 leaves room for the nonlinear terms
+    assert _fitted_rate(flight.t, xi) == pytest.approx(lam[grow].real, rel=1e-4)
     assert lam[grow].real > 0
     # vertical: dz alone; local maxima of z - z0 give the envelope of exp(-c t / 2)
     y0 = initial_state(TOP, [0.0, 0.0, H + 1e-3], spin=SPIN)
     flight = fly(system, y0, 120.0, sample_dt=0.05)
     dz = flight.y[:, 2] - H
     peaks = np.nonzero((dz[1:-1] > dz[:-2]) & (dz[1:-1] >= dz[2:]) & (dz[1:-1] > 0))[0] + 1
-    assert _fitted_rate(flight.t[peaks], dz[peaks]) == pytest.approx(-c / 2, rel=0.02)
+    # peaks sampled every 0.05 of a period 11.6 and slightly shifted by the decay: measured
+    # 7e-4 relative
+    assert _fitted_rate(flight.t[peaks], dz[peaks]) == pytest.approx(-c / 2, rel=5e-3)
 
 
 # ----------------------------------------------------------------------------- GST Sec. 4
