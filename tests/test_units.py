@@ -142,9 +142,18 @@ def test_exact_unit_system_by_hand() -> None:
         Quantity.FIELD_CURVATURE: 5.0,  # B0 / R^2
         Quantity.FORCE: 1.0,  # m0 g
         Quantity.ENERGY: 0.1,  # m0 g R = mu B0
+        Quantity.TORQUE: 0.1,  # m0 g R
+        Quantity.ANGULAR_MOMENTUM: 1e-2,  # m0 R^2 omega0
+        Quantity.RATE: 10.0,  # omega0
     }
     for kind, value in by_hand.items():
         assert _close(s.factor(kind), value, HAND_RTOL), kind
+    # k of T = k Omega^p: m0 g R / omega0^p = 0.1 / 10^p N m s^p
+    for p, value in ((1.0, 0.01), (1.5, 0.1 / 10**1.5), (1.8, 0.1 / 10**1.8)):
+        assert _close(s.spin_down_factor(p), value, HAND_RTOL), p
+    # from_mass_unit: R and m0 given, only mu B0 = m0 g R matters
+    t = Scales.from_mass_unit(0.1, 0.1)
+    assert _close(t.mass_kg, 0.1, HAND_RTOL) and t.length_m == 0.1
 
 
 def test_levitron_scale_by_decimal_arithmetic() -> None:

@@ -37,6 +37,9 @@ class Quantity(Enum):
     FIELD_CURVATURE = "T/m^2"
     FORCE = "N"
     ENERGY = "J"
+    TORQUE = "N m"
+    ANGULAR_MOMENTUM = "kg m^2/s"
+    RATE = "1/s"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -92,8 +95,32 @@ class Scales:
             Quantity.FIELD_CURVATURE: B0 / (R * R),
             Quantity.FORCE: m0 * self.gravity_m_s2,
             Quantity.ENERGY: m0 * self.gravity_m_s2 * R,
+            Quantity.TORQUE: m0 * self.gravity_m_s2 * R,
+            Quantity.ANGULAR_MOMENTUM: m0 * R * R * w0,
+            Quantity.RATE: w0,
         }
         return table[kind]
+
+    def spin_down_factor(self, exponent: float) -> float:
+        """SI value (N m s^p) of one paper unit of k in the torque T = k |Omega|^p.
+
+        The torque unit is m0 g R and the rate unit omega0, so one unit of k is
+        m0 g R / omega0^p (``exponent`` = p > 0, e.g. 3/2 for the laminar boundary layer).
+        """
+        p = require_positive("exponent", exponent, "1")
+        return self.factor(Quantity.TORQUE) / self.omega0**p
+
+    @classmethod
+    def from_mass_unit(cls, length_m: float, mass_unit_kg: float) -> Scales:
+        """Scales with R = ``length_m`` (m) and m0 = ``mass_unit_kg`` (kg), g standard.
+
+        Only the product mu B0 = m0 g R enters m0; this picks mu = 1 A m^2 and
+        B0 = m0 g R / (1 A m^2) tesla (for a flight in the paper's units whose SI size is
+        known only through R and the top's mass).
+        """
+        R = require_positive("length_m", length_m, "m")
+        m0 = require_positive("mass_unit_kg", mass_unit_kg, "kg")
+        return cls(length_m=R, field_T=m0 * STANDARD_GRAVITY * R, moment_Am2=1.0)
 
     def to_si(self, kind: Quantity, value: float) -> float:
         """Dimensionless ``value`` of ``kind`` in SI (unit ``kind.value``)."""
