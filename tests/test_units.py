@@ -109,6 +109,9 @@ def test_every_quantity_has_its_si_unit() -> None:
         "FIELD_CURVATURE": "T/m^2",
         "FORCE": "N",
         "ENERGY": "J",
+        "TORQUE": "N m",
+        "ANGULAR_MOMENTUM": "kg m^2/s",
+        "RATE": "1/s",
     }
     assert {q.name: q.value for q in Quantity} == expected
 
