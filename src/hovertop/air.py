@@ -98,10 +98,12 @@ __all__ = [
     "LevitronCalibration",
     "SpinDown",
     "air_damping",
+    "air_from_table",
     "air_preset",
     "equivalent_radius",
     "hover_time",
     "levitron_calibration",
+    "load_air",
     "regime_of",
     "spin_down_curve",
 ]
@@ -633,3 +635,120 @@ def air_preset(name: str, air: Air | None = None) -> AirModel:
 def with_air(model: AirModel, air: Air) -> AirModel:
     """``model`` in other air (same law and shape)."""
     return replace(model, air=air)
+
+
+# --------------------------------------------------------------------------------------------
+# An [air] table (design files, ``--air FILE.toml``)
+# --------------------------------------------------------------------------------------------
+
+#: Keys of an [air] table, with their units and ranges.
+AIR_KEYS: dict[str, tuple[float, float, str]] = {
+    "temperature_C": (-50.0, 100.0, "C"),
+    "pressure_Pa": (1e3, 2e5, "Pa"),
+    "relative_humidity": (0.0, 1.0, "1"),
+    "shape_factor": (1e-3, 1e3, "1"),
+    "launch_spin_rpm": (1e-3, 1e6, "rpm"),
+    "radius_m": (1e-6, 100.0, "m"),
+    "oscillation_speed_m_s": (1e-6, 10.0, "m/s"),
+}
+_TEXT_KEYS = ("preset", "law")
+
+
+def _fail(message: str) -> InvalidParameterError:
+    return InvalidParameterError(" ".join(message.split()))
+
+
+def air_from_table(table: dict[str, object], where: str = "air") -> AirModel:
+    """An :class:`AirModel` from an [air] table; every key checked.
+
+    Keys: ``preset`` ("default" = "levitron", or "flat-disk"), or ``law`` ("laminar",
+    "stokes", "turbulent") with ``shape_factor``; and ``temperature_C``, ``pressure_Pa``,
+    ``relative_humidity`` (0-1), ``launch_spin_rpm``, ``radius_m``, ``oscillation_speed_m_s``.
+    A preset sets the law and the shape factor: giving either with a preset is an error.
+    Without ``preset``, ``law`` or ``shape_factor``, the default preset. A misspelt key names
+    the nearest valid one.
+    """
+    import difflib
+
+    allowed = (*_TEXT_KEYS, *AIR_KEYS)
+    for key in table:
+        if key not in allowed:
+            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.6)
+            hint = f"did you mean {close[0]!r}?" if close else f"valid keys: {', '.join(allowed)}."
+            raise _fail(f"unknown key {str(key)!r} in [{where}]; {hint}")
+    values: dict[str, float] = {}
+    for key, (low, high, unit) in AIR_KEYS.items():
+        if key not in table:
+            continue
+        v = table[key]
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise _fail(f"{where}.{key} must be a finite number ({unit}); got {v!r}.")
+        if not low <= float(v) <= high:
+            raise _fail(f"{where}.{key} must be in [{low:g}, {high:g}] {unit}; got {v!r}.")
+        values[key] = float(v)
+    for key in _TEXT_KEYS:
+        if key in table and not isinstance(table[key], str):
+            raise _fail(f"{where}.{key} must be a string; got {table[key]!r}.")
+    air = Air(
+        temperature_C=values.get("temperature_C", ROOM_TEMPERATURE_C),
+        pressure_Pa=values.get("pressure_Pa", STANDARD_PRESSURE_PA),
+        relative_humidity=values.get("relative_humidity", 0.0),
+    )
+    extra = {
+        "launch_spin_rpm": values.get("launch_spin_rpm"),
+        "radius_m": values.get("radius_m"),
+        "oscillation_speed_m_s": values.get("oscillation_speed_m_s", 0.01),
+    }
+    own = [k for k in ("law", "shape_factor") if k in table]
+    if "preset" in table:
+        if own:
+            raise _fail(
+                f"{where}.preset sets the law and the shape factor; remove {', '.join(own)} "
+                "(or drop the preset)."
+            )
+        name = str(table["preset"])
+        if name != "default" and name not in AIR_PRESETS:
+            raise _fail(
+                f"{where}.preset must be one of default, {', '.join(AIR_PRESETS)}; got {name!r}."
+            )
+        return replace(air_preset(name, air), **extra)  # type: ignore[arg-type]
+    if not own:
+        return replace(air_preset("default", air), **extra)  # type: ignore[arg-type]
+    law = str(table.get("law", "laminar"))
+    if law not in LAWS:
+        raise _fail(f"{where}.law must be one of {', '.join(LAWS)}; got {law!r}.")
+    return AirModel(
+        air=air,
+        law=law,
+        shape_factor=values.get("shape_factor", 1.0),
+        name="file",
+        **extra,  # type: ignore[arg-type]
+    )
+
+
+def load_air(spec: str) -> AirModel | None:
+    """``--air`` value: "none" (None), "default", a preset name, or a TOML file whose [air]
+    table (or top level) holds the keys of :func:`air_from_table`."""
+    import tomllib
+    from pathlib import Path
+
+    if spec == "none":
+        return None
+    if spec == "default" or spec in AIR_PRESETS:
+        return air_preset(spec)
+    path = Path(spec)
+    if not path.suffix == ".toml" and not path.exists():
+        raise _fail(
+            f"--air must be none, default, {', '.join(AIR_PRESETS)} or a FILE.toml; got {spec!r}."
+        )
+    try:
+        with path.open("rb") as fh:
+            doc = tomllib.load(fh)
+    except OSError as exc:
+        raise _fail(f"--air FILE must be a readable TOML file; got {spec!r} ({exc.strerror}).")
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise _fail(f"--air FILE {spec!r} is not valid UTF-8 TOML: {exc}.") from None
+    table = doc.get("air", doc)
+    if not isinstance(table, dict):
+        raise _fail(f"--air FILE {spec!r}: [air] must be a table; got {table!r}.")
+    return air_from_table(table, "air")

@@ -1299,6 +1299,94 @@ def _cmd_scale(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------------------------
+# hovertop hover-time (air friction: hovertop.air)
+# --------------------------------------------------------------------------------------------
+
+
+def _air_lines(doc: dict[str, Any]) -> list[str]:
+    """The hover-time lines of a design report (SI units in every line)."""
+    air = doc.get("air")
+    if not isinstance(air, dict):
+        return []
+    law = (
+        f"{air['law']} law, k = {air['spin_down_k_SI']:.4g} {air['spin_down_k_unit']}, "
+        f"shape factor {air['shape_factor']:.3g} ({air['model']}), air "
+        f"{air['temperature_C']:g} C, {air['pressure_Pa']:g} Pa, rho "
+        f"{air['density_kg_m3']:.4g} kg/m^3"
+    )
+    if doc.get("hover_time_s") is None:
+        return [f"  hover time: {air['message']} ({law})"]
+    out = [
+        f"  hover time: launched at {doc['launch_spin_rpm']:.0f} rpm it hovers "
+        f"{doc['hover_time_s']:.4g} s, until the spin falls to {doc['fall_spin_rpm']:.0f} rpm "
+        "(the window's lower edge)",
+        f"    air drag: {law}; Re = {air['reynolds_launch']:.3g} to {air['reynolds_fall']:.3g}"
+        + ("" if air["regime_ok"] else f" ({air['regime_note']})"),
+    ]
+    return out
+
+
+def _cmd_hover_time(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from hovertop.air import load_air
+    from hovertop.design import hover_time_report, load_design
+
+    design = load_design(args.file)
+    if args.air is not None:
+        model = load_air(args.air)
+        if model is None:
+            raise InvalidParameterError(
+                "--air none has no hover time to give (no spin-down); use default, a preset "
+                "or a FILE.toml."
+            )
+        design = replace(design, air=model, air_note=f"--air {args.air}")
+    doc = hover_time_report(design, args.launch_rpm)
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2))
+        return 0
+    air = doc["air"]
+    if doc["hover_time_s"] is None:
+        print(f"{doc['name']}: {air['message']}")
+    else:
+        print(
+            f"launch at {doc['launch_spin_rpm']:.0f} rpm: hovers {doc['hover_time_s']:.4g} s "
+            f"(falls at {doc['fall_spin_rpm']:.0f} rpm, the lower edge of the spin window "
+            + ", ".join(f"{lo:.0f}-{_format(hi, 4)} rpm" for lo, hi in doc["spin_window_rpm"])
+            + ")"
+        )
+    for line in _air_lines(doc)[1:] if doc["hover_time_s"] is not None else _air_lines(doc):
+        print(line.strip())
+    return 0
+
+
+def _add_hover_time_parser(sub: Any) -> None:
+    ht = sub.add_parser(
+        "hover-time",
+        help="how long a design's top hovers before air drag slows it out of the window",
+        description=(
+            "Quasi-static spin-down by air drag (hovertop.air: laminar rotating-disk boundary "
+            "layer by default, calibrated to the Levitron's measured 2 minutes) from a launch "
+            "spin to the lower edge of the design's spin window: 'launch at X rpm: hovers Y s'."
+            " Takes about a second."
+        ),
+    )
+    ht.add_argument("file", metavar="DESIGN.toml", help="the design file (its [air] section)")
+    ht.add_argument(
+        "--launch-rpm",
+        type=_number("rpm", 1e-3, 1e6),
+        help="launch spin, rpm (default: [air] launch_spin_rpm, else the window's middle)",
+    )
+    ht.add_argument(
+        "--air",
+        metavar="default|flat-disk|FILE.toml",
+        help="air model instead of the design's [air] section (a preset or a TOML [air] table)",
+    )
+    ht.add_argument("--json", action="store_true", help="print JSON instead of text")
+    ht.set_defaults(func=_cmd_hover_time)
+
+
+# --------------------------------------------------------------------------------------------
 # hovertop design
 # --------------------------------------------------------------------------------------------
 
@@ -1380,6 +1468,7 @@ def _design_lines(doc: dict[str, Any]) -> list[str]:
             f"  spin window: {lo:.0f} to {_format(hi, 4)} rpm  ({lo_r:.1f} to "
             f"{_format(hi_r, 4)} rad/s, {lo_s:.2f} to {_format(hi_s, 4)} rps)"
         )
+    out += _air_lines(doc)  # hover time (hovertop.air)
     out += _reference_lines(doc)
     out.append(
         f"  vertical mode {doc['vertical_Hz']:.3g} Hz; adiabatic lateral mode "
@@ -1584,6 +1673,9 @@ def _write_design(out_dir: str, report: Any) -> list[str]:
         str(out / "mass_window_g.png"),
     )
     files += ["stability_region_rpm_mm.png", "mass_window_g.png"]
+    if report.figures.get("spin_down") is not None:  # hover time (hovertop.air)
+        plots.save(plots.plot_spin_down(report.figures["spin_down"]), str(out / "spin_down.png"))
+        files.append("spin_down.png")
     with (out / "design.json").open("w") as fh:
         json.dump(_json_safe(report.as_json()), fh, indent=2)
     files.append("design.json")
@@ -1812,6 +1904,7 @@ def build_parser() -> argparse.ArgumentParser:
     dz.add_argument("--out", metavar="DIR", help="write figures (SI units) and design.json")
     dz.add_argument("--json", action="store_true", help="print JSON instead of text")
     dz.set_defaults(func=_cmd_design)
+    _add_hover_time_parser(sub)
 
     sc = sub.add_parser(
         "scale",
@@ -1940,7 +2033,7 @@ def _error_kind(exc: BaseException) -> tuple[str, int]:
     return "computation_failed", 1
 
 
-_COMMANDS = ("paper", "window", "simulate", "tilt", "design")
+_COMMANDS = ("paper", "window", "simulate", "tilt", "design", "hover-time")
 
 
 def _command_of(argv: Sequence[str]) -> str | None:

@@ -37,6 +37,13 @@ File layout (all lengths in metres, fields in tesla, masses in grams where the k
     top_coefficient_per_K = -0.002    # default: ferrite
     [analysis]
     tilt = true                  # the tilt that closes the mass window (full-model linearisation)
+    [air]                        # optional: air friction, spin-down and hover time
+    preset = "levitron"          # "default" (= "levitron": calibrated to Simon et al.'s 2 min)
+                                 # or "flat-disk"; or instead law = "laminar" | "stokes" |
+                                 # "turbulent" with shape_factor = 1.0
+    temperature_C = 20.0         # C
+    pressure_Pa = 101325.0       # Pa
+    launch_spin_rpm = 2000.0     # rpm (default: the middle of the spin window)
     [reference]                  # optional published or measured values printed beside ours
     source = "Simon, Heflinger & Ridgway, Am. J. Phys. 65, 286 (1997)"
     measured_spin_limits_rad_s = [114, 254]
@@ -63,6 +70,15 @@ from typing import Any
 import numpy as np
 
 from hovertop.adiabatic import adiabatic_frequencies
+from hovertop.air import (
+    AirModel,
+    air_damping,
+    air_from_table,
+    air_preset,
+    equivalent_radius,
+    hover_time,
+    spin_down_curve,
+)
 from hovertop.equilibrium import equilibrium_heights, heights_of, lift, maximum_lift
 from hovertop.errors import HovertopError, InvalidParameterError, NoEquilibriumError
 from hovertop.fields.composite import Superposition
@@ -78,9 +94,16 @@ from hovertop.presets import PRESETS, TopSI, annulus, rod, top_from_parts
 from hovertop.region import FixedInertia, MassWindow, height_windows, mass_window, stability_region
 from hovertop.stability import mode_frequencies, spin_windows
 from hovertop.top import Top
-from hovertop.units import Quantity, Scales, rad_per_s_to_rpm
+from hovertop.units import Quantity, Scales, rad_per_s_to_rpm, rpm_to_rad_per_s
 
-__all__ = ["Design", "DesignReport", "analyse", "equivalent_loop", "load_design"]
+__all__ = [
+    "Design",
+    "DesignReport",
+    "analyse",
+    "equivalent_loop",
+    "hover_time_report",
+    "load_design",
+]
 
 #: Ferrite's remanence falls by about 0.2 % per kelvin: the default temperature coefficient
 #: of a magnet (base or top) when the file gives none.
@@ -116,6 +139,8 @@ class Design:
     profile_fit: Any = None
     coefficient_notes: dict[str, str] = field(default_factory=dict)
     measured_height_m: float | None = None
+    air: AirModel = field(default_factory=lambda: air_preset("default"))
+    air_note: str = "default preset"
 
 
 # Lengths of bodies: at least a micrometre (smaller, e.g. sub-normal floats, overflow the
@@ -475,7 +500,7 @@ def _top(spec: dict[str, Any]) -> tuple[TopSI, dict[str, float] | None]:
     ), None
 
 
-_SECTIONS = ("name", "base", "top", "washers", "temperature", "analysis", "reference")
+_SECTIONS = ("name", "base", "top", "washers", "temperature", "analysis", "air", "reference")
 _REFERENCE_PAIRS = (
     "spin_limits_rad_s",  # measured (the key of earlier files)
     "measured_spin_limits_rad_s",
@@ -685,7 +710,11 @@ def _design(doc: dict[str, Any], p: Path) -> Design:
     name = doc.get("name", p.stem)
     if not isinstance(name, str):
         raise _fail(f"name must be a string; got {_shown(name)}.")
+    air_table = _table(doc, "air", "air")
+    air = air_from_table(air_table, "air")
     return Design(
+        air=air,
+        air_note="from the file" if air_table else "default preset",
         name=name,
         base=base,
         base_description=description,
@@ -1405,6 +1434,116 @@ def _verdict(doc: dict[str, Any]) -> tuple[str, str]:
     return "hovers", where + "."
 
 
+def _air_report(
+    design: Design, hover: dict[str, Any], launch_rpm: float | None = None
+) -> tuple[dict[str, Any], dict[str, Any] | None]:
+    """Hover time and spin-down of the design's top in its air (:mod:`hovertop.air`).
+
+    Returns the report's keys (``launch_spin_rpm``, ``hover_time_s``, ``fall_spin_rpm``,
+    ``spin_down_k_N_m_s1_5`` and the details under ``air``) and the spin-down curve (time s,
+    spin rpm, the window's edges rpm) for the figure, None without a window. The launch is
+    ``launch_rpm``, else the file's ``[air] launch_spin_rpm``, else the middle of the first
+    window; the top falls at the window's lower edge. The friction growth time of the damped
+    linearisation (``friction_growth_time_s``) is not computed here.
+    """
+    model = design.air
+    top = design.top
+    a = model.radius_m if model.radius_m is not None else equivalent_radius(top)
+    radius_source = (
+        "air.radius_m" if model.radius_m is not None else "disk with the top's m and I3: sqrt(2 I3/m)"
+    )
+    sd = model.spin_down(a)
+    s: Scales = hover["scales"]
+    damping = air_damping(model, top, s, a)
+    air = model.air
+    details: dict[str, Any] = {
+        "model": model.name,
+        "source": design.air_note,
+        "temperature_C": air.temperature_C,
+        "pressure_Pa": air.pressure_Pa,
+        "relative_humidity": air.relative_humidity,
+        "density_kg_m3": air.density_kg_m3,
+        "viscosity_Pa_s": air.viscosity_Pa_s,
+        "kinematic_viscosity_m2_s": air.kinematic_viscosity_m2_s,
+        "law": model.law,
+        "spin_exponent": sd.exponent,
+        "shape_factor": model.shape_factor,
+        "radius_m": a,
+        "radius_source": radius_source,
+        "spin_down_k_SI": sd.k,
+        "spin_down_k_unit": f"N m s^{sd.exponent:g}",
+        "translational_drag_per_s": model.translational_drag(a) / top.mass_kg,
+        "tilt_drag_per_s": model.tilt_drag(a) / top.I1_kgm2 if top.I1_kgm2 > 0 else None,
+        "damping_paper_units": {
+            "translational": damping.translational,
+            "tilt": damping.tilt,
+            "spin": damping.spin,
+            "spin_exponent": damping.spin_exponent,
+        },
+    }
+    out: dict[str, Any] = {
+        "launch_spin_rpm": None,
+        "hover_time_s": None,
+        "fall_spin_rpm": None,
+        "spin_down_k_N_m_s1_5": sd.k if sd.exponent == 1.5 else None,
+        "air": details,
+    }
+    if not hover["windows_rad_s"]:
+        details["status"] = "no_window"
+        details["message"] = "no spin is stable: the top does not hover, no hover time"
+        return out, None
+    lo, hi = hover["windows_rad_s"][0]
+    rpm = launch_rpm if launch_rpm is not None else model.launch_spin_rpm
+    launch = rpm_to_rad_per_s(rpm) if rpm is not None else float(hover["middle_rad_s"])
+    ht = hover_time(top.I3_kgm2, sd, launch, lo, hi, warn=False)
+    out["launch_spin_rpm"] = rad_per_s_to_rpm(launch)
+    out["hover_time_s"] = ht.time_s
+    out["fall_spin_rpm"] = rad_per_s_to_rpm(lo) if ht.time_s is not None else None
+    details.update(
+        {
+            "status": ht.status,
+            "message": ht.message,
+            "method": ht.method,
+            "launch_source": "given" if rpm is not None else "the middle of the spin window",
+            "reynolds_launch": ht.regime_launch.reynolds,
+            "reynolds_fall": ht.regime_fall.reynolds,
+            "regime_ok": ht.regime_ok,
+            "regime_note": ht.regime_fall.note if ht.regime_launch.ok else ht.regime_launch.note,
+        }
+    )
+    curve = None
+    if ht.time_s is not None:
+        t = np.linspace(0.0, 1.25 * ht.time_s, 400)
+        curve = {
+            "time_s": t,
+            "spin_rpm": spin_down_curve(top.I3_kgm2, sd, launch, t) * rad_per_s_to_rpm(1.0),
+            "window_rpm": (rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)),
+            "hover_time_s": ht.time_s,
+            "label": f"{model.law}, {model.name}, shape factor {model.shape_factor:.3g}",
+        }
+    return out, curve
+
+
+def hover_time_report(design: Design, launch_rpm: float | None = None) -> dict[str, Any]:
+    """"Launch at X rpm: hovers Y s": the hover keys of :func:`analyse` alone (SI).
+
+    ``launch_rpm`` (rpm; None: the file's or the window's middle). Keys ``launch_spin_rpm``,
+    ``hover_time_s`` (None outside the window), ``fall_spin_rpm``, ``spin_down_k_N_m_s1_5``,
+    ``spin_window_rpm`` and ``air`` (details, ``status``, ``message``).
+    """
+    if launch_rpm is not None and not (math.isfinite(launch_rpm) and 0 < launch_rpm <= 1e6):
+        raise InvalidParameterError(
+            f"launch spin must be in (0, 1e6] rpm; got {launch_rpm!r}."
+        )
+    hover = _hover(design, design.base, design.top)
+    out, _curve = _air_report(design, hover, launch_rpm)
+    out["spin_window_rpm"] = [
+        [rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)] for lo, hi in hover["windows_rad_s"]
+    ]
+    out["name"] = design.name
+    return out
+
+
 def analyse(design: Design, progress: Callable[[str], None] | None = None) -> DesignReport:
     """Compute the design report (SI units). See the module docstring."""
     say = progress or (lambda _m: None)
@@ -1540,6 +1679,9 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         doc["profile"] = _profile_uncertainty(design, doc["hover_height_m"])
     if design.reference:
         doc["reference"] = dict(design.reference)
+    say("air: spin-down and hover time")
+    air_keys, spin_curve = _air_report(design, hover)
+    doc.update(air_keys)
     _translate_errors(doc)
     doc["verdict"], doc["headline"] = _verdict(doc)
     return DesignReport(
@@ -1547,7 +1689,7 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         base=design.base_description,
         top=top.name,
         doc=doc,
-        figures={"hover": hover, "mass_window": mw, "scales": s},
+        figures={"hover": hover, "mass_window": mw, "scales": s, "spin_down": spin_curve},
     )
 
 

@@ -572,3 +572,39 @@ def plot_scaling(
         )
     ax_l.legend(fontsize=8, loc="upper left")
     return fig
+
+
+def plot_spin_down(curve: Mapping[str, object], ax: Axes | None = None) -> Figure:
+    """Spin (rpm) against time (s) as air drag slows the top, with the window's edges.
+
+    ``curve``: ``time_s`` and ``spin_rpm`` (arrays), ``window_rpm`` (lower, upper; upper may
+    be inf), ``hover_time_s`` (s) and ``label`` (the air law). SI units.
+    """
+    fig, axes = new_figure()
+    ax = axes[0]
+    t = np.asarray(curve["time_s"], dtype=float)
+    spin = np.asarray(curve["spin_rpm"], dtype=float)
+    lo, hi = (float(v) for v in cast("Sequence[float]", curve["window_rpm"]))
+    t_hover = float(cast(float, curve["hover_time_s"]))
+    ax.plot(t, spin, "k-", lw=1.4, label=f"spin-down ({curve['label']})")
+    top = max(float(np.max(spin)), lo) * 1.1
+    if np.isfinite(hi):
+        top = max(top, hi * 1.05)
+        ax.axhline(hi, color="tab:red", ls="--", lw=1, label=f"window upper edge {hi:.0f} rpm")
+    ax.axhline(lo, color="tab:blue", ls="--", lw=1, label=f"window lower edge {lo:.0f} rpm")
+    ax.axhspan(lo, hi if np.isfinite(hi) else top, color="tab:green", alpha=0.1, lw=0)
+    ax.axvline(t_hover, color="0.5", lw=0.8)
+    ax.annotate(
+        f"falls after {t_hover:.3g} s",
+        (t_hover, lo),
+        xytext=(4, 8),
+        textcoords="offset points",
+        fontsize=8,
+    )
+    ax.set_xlim(0.0, float(t[-1]))
+    ax.set_ylim(0.0, top)
+    ax.set_xlabel("time since launch [s]")
+    ax.set_ylabel("spin [rpm]")
+    ax.set_title("Spin-down by air drag (quasi-static)", fontsize=9)
+    ax.legend(fontsize=8, loc="upper right")
+    return fig
