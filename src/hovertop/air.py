@@ -487,14 +487,14 @@ def hover_time(
     if w0 <= w1:
         status, time, method = "below_window", None, "none"
         message = (
-            f"launched at {rpm0:.0f} rpm, at or below the window's lower edge {rpm1:.0f} rpm: "
+            f"launched at {rpm0:.1f} rpm, at or below the window's lower edge {rpm1:.1f} rpm: "
             "the top does not hover"
         )
     elif w0 > upper_rad_s:
         status, time, method = "above_window", None, "none"
         message = (
-            f"launched at {rpm0:.0f} rpm, above the window's upper edge "
-            f"{rad_per_s_to_rpm(upper_rad_s):.0f} rpm: the top is unstable there and does "
+            f"launched at {rpm0:.1f} rpm, above the window's upper edge "
+            f"{rad_per_s_to_rpm(upper_rad_s):.1f} rpm: the top is unstable there and does "
             "not hover"
         )
     else:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import io
 import json
 import math
@@ -683,6 +684,47 @@ def _progress_bar(label: str) -> Callable[[float], None]:
     return report
 
 
+def _simulate_air(args: argparse.Namespace, top: Any) -> tuple[Any, dict[str, Any] | None]:
+    """The Damping of ``--air`` for the flight's top (hovertop.air), and its JSON summary.
+
+    The flight is in the paper's units; its SI size comes from --loop-radius-m (R) and
+    --top-mass-g (the top's mass, so m0 = mass / top.mass): the air's friction needs both.
+    """
+    if args.air is None or args.air == "none":
+        return None, None
+    from hovertop.air import air_damping, load_air
+    from hovertop.presets import TopSI
+    from hovertop.units import Quantity, Scales
+
+    model = load_air(args.air)
+    if model is None:  # pragma: no cover - "none" is handled above
+        return None, None
+    R, mass_kg = args.loop_radius_m, args.top_mass_g * 1e-3
+    s = Scales.from_mass_unit(R, mass_kg / top.mass)
+    top_si = TopSI(
+        mass_kg=mass_kg,
+        moment_Am2=s.to_si(Quantity.MOMENT, top.moment),
+        I1_kgm2=s.to_si(Quantity.INERTIA, top.I1),
+        I3_kgm2=s.to_si(Quantity.INERTIA, top.I3),
+    )
+    radius = None if args.top_radius is None else s.to_si(Quantity.LENGTH, args.top_radius)
+    d = air_damping(model, top_si, s, radius)
+    return d, {
+        "model": model.name,
+        "law": model.law,
+        "shape_factor": model.shape_factor,
+        "loop_radius_m": R,
+        "top_mass_g": args.top_mass_g,
+        "damping": {
+            "translational": d.translational,
+            "tilt": d.tilt,
+            "spin": d.spin,
+            "spin_exponent": d.spin_exponent,
+        },
+        "units": "translational, tilt: sqrt(g/R); spin: m0 g R / sqrt(g/R)^spin_exponent",
+    }
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -715,7 +757,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     perturb = _parse_perturb(args.perturb)
     _require_rigid_body(args)
     loop, height, top = _loop_hover(args)
-    system = System(loop, top, tilt)
+    damping, air_doc = _simulate_air(args, top)  # --air (hovertop.air); None without friction
+    # LEAD: once eom's System(damping=...) lands this passes the friction (else air_doc says so)
+    takes = damping is not None and "damping" in {f.name for f in dataclasses.fields(System)}
+    system = System(loop, top, tilt, **({"damping": damping} if takes else {}))
+    if air_doc is not None:
+        air_doc["applied"] = takes
+        if not takes:
+            air_doc["note"] = (
+                "friction computed but not applied: these equations of motion take no damping "
+                "yet; the flight below is undamped"
+            )
     note = ""
     try:
         eq = full_equilibrium(system, None if tilt else [0.0, 0.0, height])
@@ -858,6 +910,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "tilt_deg": tilt,
         "equilibrium": [float(v) for v in eq.position],
         "equilibrium_note": note,
+        "air": air_doc,
         "units": {
             "time": "sqrt(R/g)",
             "frequency": "sqrt(g/R)",
@@ -893,6 +946,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     if note:
         print(f"  note: {note}")
+    if air_doc is not None:
+        d = air_doc["damping"]
+        print(
+            f"  air ({air_doc['model']}, R = {air_doc['loop_radius_m']:g} m, top "
+            f"{air_doc['top_mass_g']:g} g): spin-down k = {d['spin']:.4g} m0 g R/omega0^"
+            f"{d['spin_exponent']:g}, translational {d['translational']:.3g} and tilt "
+            f"{d['tilt']:.3g} sqrt(g/R)" + (f"; {air_doc['note']}" if "note" in air_doc else "")
+        )
     print(f"  status: {traj.status} after t = {traj.t_survived:.6g} sqrt(R/g) (of {t_end:g})")
     print(f"  energy drift {traj.energy_drift:.3e}, J_z drift {traj.jz_drift:.3e} (relative)")
     print(
@@ -1315,7 +1376,7 @@ def _air_lines(doc: dict[str, Any]) -> list[str]:
         f"{air['density_kg_m3']:.4g} kg/m^3"
     )
     if doc.get("hover_time_s") is None:
-        return [f"  hover time: {air['message']} ({law})"]
+        return [f"  hover time: none, {air['message']}", f"    air drag: {law}"]
     out = [
         f"  hover time: launched at {doc['launch_spin_rpm']:.0f} rpm it hovers "
         f"{doc['hover_time_s']:.4g} s, until the spin falls to {doc['fall_spin_rpm']:.0f} rpm "
@@ -1355,8 +1416,7 @@ def _cmd_hover_time(args: argparse.Namespace) -> int:
             + ", ".join(f"{lo:.0f}-{_format(hi, 4)} rpm" for lo, hi in doc["spin_window_rpm"])
             + ")"
         )
-    for line in _air_lines(doc)[1:] if doc["hover_time_s"] is not None else _air_lines(doc):
-        print(line.strip())
+    print(_air_lines(doc)[1].strip())
     return 0
 
 
@@ -1864,6 +1924,23 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.05,
         help="sampling interval of the stored trajectory, sqrt(R/g), 1e-4 to 10; "
         "default %(default)s",
+    )
+    sim.add_argument(
+        "--air",
+        metavar="default|none|flat-disk|FILE.toml",
+        help="air friction (hovertop.air): a preset or a TOML [air] table; default none",
+    )
+    sim.add_argument(
+        "--loop-radius-m",
+        type=_number("m", 1e-4, 100.0),
+        default=0.05,
+        help="the loop radius R in metres, for --air only; default %(default)s",
+    )
+    sim.add_argument(
+        "--top-mass-g",
+        type=_number("g", 1e-3, 1e7),
+        default=20.0,
+        help="the top's mass in grams (sets m0), for --air only; default %(default)s",
     )
     sim.add_argument("--out", metavar="DIR", help="write trajectory.csv, summary.json, flight.png")
     sim.add_argument("--json", action="store_true", help="print JSON instead of text")

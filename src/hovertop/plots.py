@@ -606,5 +606,5 @@ def plot_spin_down(curve: Mapping[str, object], ax: Axes | None = None) -> Figur
     ax.set_xlabel("time since launch [s]")
     ax.set_ylabel("spin [rpm]")
     ax.set_title("Spin-down by air drag (quasi-static)", fontsize=9)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="lower left")
     return fig
