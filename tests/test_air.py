@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_bvp, solve_ivp
 
-from hovertop import air as A
+import hovertop.air as ha
 from hovertop.errors import InvalidParameterError
 from hovertop.presets import LEVITRON_TOP_SIMON
 from hovertop.units import Quantity, Scales, rpm_to_rad_per_s
@@ -27,22 +27,22 @@ def test_dry_air_at_20C_matches_tables() -> None:
     "Air - dynamic viscosity" tables: 1.204 kg/m^3, 18.13 uPa s at 20 C); tolerance 0.3 %,
     the spread of the tables.
     """
-    air = A.Air()
+    air = ha.Air()
     assert air.density_kg_m3 == pytest.approx(1.2041, rel=3e-3)
     assert air.viscosity_Pa_s == pytest.approx(1.813e-5, rel=3e-3)
     assert air.kinematic_viscosity_m2_s == pytest.approx(1.506e-5, rel=3e-3)
     # the ideal gas by hand with the textbook R_d = 287.05 J/(kg K) (5 digits)
     assert air.density_kg_m3 == pytest.approx(101325 / (287.05 * 293.15), rel=2e-5)
     # Sutherland's form: 0 C gives mu_ref exactly
-    assert A.Air(temperature_C=0.0).viscosity_Pa_s == pytest.approx(1.716e-5, rel=1e-12)
+    assert ha.Air(temperature_C=0.0).viscosity_Pa_s == pytest.approx(1.716e-5, rel=1e-12)
 
 
 def test_humid_air_is_lighter_and_vapour_pressure_is_tabulated() -> None:
     """Saturation vapour pressure at 20 C is 2.339 kPa (steam tables; 0.1 % for Buck's
     formula); saturated air is lighter than dry air by (1 - R_d/R_v) p_v/(R_d T)."""
-    wet = A.Air(relative_humidity=1.0)
+    wet = ha.Air(relative_humidity=1.0)
     assert wet.vapour_pressure_Pa == pytest.approx(2339.0, rel=1e-3)
-    dry = A.Air()
+    dry = ha.Air()
     T = 293.15
     drop = (1 - 287.05 / 461.5) * wet.vapour_pressure_Pa / (287.05 * T)
     assert dry.density_kg_m3 - wet.density_kg_m3 == pytest.approx(drop, rel=1e-3)
@@ -71,9 +71,9 @@ def test_von_karman_disk_gives_cochran_constant() -> None:
     sol = solve_bvp(rhs, bc, eta, guess, tol=1e-8, max_nodes=100000)
     assert sol.success
     g0 = -float(sol.sol(0.0)[3])
-    assert g0 == pytest.approx(A.KARMAN_G0, abs=2e-4)  # Cochran's 4 digits
+    assert g0 == pytest.approx(ha.KARMAN_G0, abs=2e-4)  # Cochran's 4 digits
     assert float(sol.sol(0.0)[1]) == pytest.approx(0.510, abs=1e-3)  # F'(0) = 0.510
-    assert 2 * math.pi * g0 == pytest.approx(A.CM_LAMINAR, abs=5e-3)  # 3.87, 3 digits
+    assert 2 * math.pi * g0 == pytest.approx(ha.CM_LAMINAR, abs=5e-3)  # 3.87, 3 digits
     assert 0.616 * math.pi == pytest.approx(3.87 / 2, rel=1e-3)
 
 
@@ -100,11 +100,11 @@ def _ode_time(I3: float, k: float, p: float, w0: float, w1: float) -> float:
 def test_hover_time_matches_ode(law: str) -> None:
     """Closed form (laminar) and quadrature (others) against solve_ivp's event time; 1e-8
     relative (DOP853 at rtol 1e-12). The law is used out of its regime here on purpose."""
-    sd = A.AirModel(law=law).spin_down(0.0144)
+    sd = ha.AirModel(law=law).spin_down(0.0144)
     I3 = 2.2e-6
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", A.AirRegimeWarning)
-        h = A.hover_time(I3, sd, 250.0, 105.0)
+        warnings.simplefilter("ignore", ha.AirRegimeWarning)
+        h = ha.hover_time(I3, sd, 250.0, 105.0)
     assert h.status == "ok"
     assert h.method == ("closed form" if law == "laminar" else "quadrature")
     assert h.time_s == pytest.approx(_ode_time(I3, sd.k, sd.exponent, 250.0, 105.0), rel=1e-8)
@@ -112,23 +112,23 @@ def test_hover_time_matches_ode(law: str) -> None:
 
 def test_stokes_spin_down_is_exponential() -> None:
     """Stokes: Omega(t) = Omega0 exp(-k t / I3) and t = (I3/k) ln(Omega0/Omega1); 1e-8."""
-    sd = A.AirModel(law="stokes").spin_down(1e-4)
+    sd = ha.AirModel(law="stokes").spin_down(1e-4)
     I3 = 1e-12
     tau = I3 / sd.k
     t = np.linspace(0.0, 3 * tau, 7)
-    assert A.spin_down_curve(I3, sd, 10.0, t) == pytest.approx(10.0 * np.exp(-t / tau), rel=1e-8)
+    assert ha.spin_down_curve(I3, sd, 10.0, t) == pytest.approx(10.0 * np.exp(-t / tau), rel=1e-8)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", A.AirRegimeWarning)
-        h = A.hover_time(I3, sd, 10.0, 2.0)
+        warnings.simplefilter("ignore", ha.AirRegimeWarning)
+        h = ha.hover_time(I3, sd, 10.0, 2.0)
     assert h.time_s == pytest.approx(tau * math.log(5.0), rel=1e-10)
 
 
 def test_laminar_curve_matches_ode_and_ends_at_hover_time() -> None:
     """Omega(t) of the 3/2 law against solve_ivp (1e-9), and Omega(t_hover) = Omega1."""
     top = LEVITRON_TOP_SIMON
-    sd = A.air_preset("levitron").spin_down(A.equivalent_radius(top))
+    sd = ha.air_preset("levitron").spin_down(ha.equivalent_radius(top))
     w0, w1 = 240.0, 110.0
-    h = A.hover_time(top.I3_kgm2, sd, w0, w1)
+    h = ha.hover_time(top.I3_kgm2, sd, w0, w1)
     assert h.time_s is not None
     t = np.linspace(0.0, h.time_s, 9)
     ref = solve_ivp(
@@ -140,7 +140,7 @@ def test_laminar_curve_matches_ode_and_ends_at_hover_time() -> None:
         rtol=1e-12,
         atol=1e-12,
     ).y[0]
-    curve = A.spin_down_curve(top.I3_kgm2, sd, w0, t)
+    curve = ha.spin_down_curve(top.I3_kgm2, sd, w0, t)
     assert curve == pytest.approx(ref, rel=1e-9)
     assert curve[-1] == pytest.approx(w1, rel=1e-12)
 
@@ -155,14 +155,14 @@ def test_levitron_calibration_reproduces_two_minutes() -> None:
     """
     top = LEVITRON_TOP_SIMON
     w1 = 1000 * 2 * math.pi / 60
-    sd = A.air_preset("levitron").spin_down(A.equivalent_radius(top))
-    h = A.hover_time(top.I3_kgm2, sd, 254.0, w1)
+    sd = ha.air_preset("levitron").spin_down(ha.equivalent_radius(top))
+    h = ha.hover_time(top.I3_kgm2, sd, 254.0, w1)
     assert h.time_s == pytest.approx(120.0, rel=1e-12)
     assert h.regime_ok  # Re = 1.4e3 to 3.5e3: laminar
     a = math.sqrt(2 * top.I3_kgm2 / top.mass_kg)
     k_flat = 3.87 / 2 * 1.2041 * math.sqrt(1.506e-5) * a**4
     t_flat = 2 * top.I3_kgm2 / k_flat * (w1**-0.5 - 254.0**-0.5)
-    cal = A.levitron_calibration()
+    cal = ha.levitron_calibration()
     assert cal.shape_factor == pytest.approx(t_flat / 120.0, rel=3e-3)
     assert cal.k == pytest.approx(sd.k, rel=1e-12)
     assert 1e3 < cal.reynolds[1] < cal.reynolds[0] < 2e4  # the issue's Levitron range
@@ -170,29 +170,30 @@ def test_levitron_calibration_reproduces_two_minutes() -> None:
 
 def test_regime_boundaries() -> None:
     """Stokes below Re = 1, intermediate to 100, laminar to 3e5, turbulent above."""
-    assert A.regime_of("stokes", 0.5).ok
-    assert A.regime_of("laminar", 50.0).regime == "intermediate"
-    assert not A.regime_of("laminar", 50.0).ok
-    assert A.regime_of("laminar", 1e3).ok
-    assert A.regime_of("laminar", 3e5).ok
-    assert A.regime_of("turbulent", 3.0001e5).ok
-    assert not A.regime_of("laminar", 1e6).ok
-    sd = A.AirModel(law="laminar").spin_down(0.5)  # a big disk: turbulent at 1000 rad/s
-    with pytest.warns(A.AirRegimeWarning, match="turbulent"):
-        h = A.hover_time(1.0, sd, 1000.0, 900.0)
-    assert not h.regime_ok and "turbulent" in h.message
+    assert ha.regime_of("stokes", 0.5).ok
+    assert ha.regime_of("laminar", 50.0).regime == "intermediate"
+    assert not ha.regime_of("laminar", 50.0).ok
+    assert ha.regime_of("laminar", 1e3).ok
+    assert ha.regime_of("laminar", 3e5).ok
+    assert ha.regime_of("turbulent", 3.0001e5).ok
+    assert not ha.regime_of("laminar", 1e6).ok
+    sd = ha.AirModel(law="laminar").spin_down(0.5)  # a big disk: turbulent at 1000 rad/s
+    with pytest.warns(ha.AirRegimeWarning, match="turbulent"):
+        h = ha.hover_time(1.0, sd, 1000.0, 900.0)
+    assert not h.regime_ok
+    assert "turbulent" in h.message
 
 
 def test_laws_cross_where_their_coefficients_say() -> None:
     """Laminar/Stokes = (0.616 pi / (32/3)) Re^(1/2): equal at Re = ((32/3)/(0.616 pi))^2;
     laminar/turbulent = (3.87/0.146) Re^(-3/10): equal at Re = (3.87/0.146)^(10/3)."""
     a = 0.01
-    nu = A.Air().kinematic_viscosity_m2_s
-    lam, sto, tur = (A.AirModel(law=x).spin_down(a) for x in ("laminar", "stokes", "turbulent"))
-    re_ls = (A.STOKES_DISK_TORQUE / (A.KARMAN_G0 * math.pi)) ** 2
+    nu = ha.Air().kinematic_viscosity_m2_s
+    lam, sto, tur = (ha.AirModel(law=x).spin_down(a) for x in ("laminar", "stokes", "turbulent"))
+    re_ls = (ha.STOKES_DISK_TORQUE / (ha.KARMAN_G0 * math.pi)) ** 2
     w = re_ls * nu / a**2
     assert lam.torque(w) == pytest.approx(sto.torque(w), rel=1e-10)
-    re_lt = (2 * A.KARMAN_G0 * math.pi / A.CM_TURBULENT) ** (10 / 3)
+    re_lt = (2 * ha.KARMAN_G0 * math.pi / ha.CM_TURBULENT) ** (10 / 3)
     w = re_lt * nu / a**2
     assert lam.torque(w) == pytest.approx(tur.torque(w), rel=1e-10)
 
@@ -200,9 +201,9 @@ def test_laws_cross_where_their_coefficients_say() -> None:
 @pytest.mark.parametrize(("law", "power"), [("laminar", 4.0), ("stokes", 3.0), ("turbulent", 4.6)])
 def test_torque_scales_with_radius(law: str, power: float) -> None:
     """k ~ a^4 (laminar), a^3 (Stokes), a^(23/5) (turbulent), linear in the shape factor."""
-    m = A.AirModel(law=law)
+    m = ha.AirModel(law=law)
     assert m.spin_down(0.02).k / m.spin_down(0.01).k == pytest.approx(2**power, rel=1e-12)
-    m3 = A.AirModel(law=law, shape_factor=3.0)
+    m3 = ha.AirModel(law=law, shape_factor=3.0)
     assert m3.spin_down(0.01).k == pytest.approx(3 * m.spin_down(0.01).k, rel=1e-12)
 
 
@@ -211,16 +212,16 @@ def test_damping_in_paper_units_gives_the_same_hover_time() -> None:
     hover time divided by the time unit (1e-12: the same closed form, other units)."""
     top = LEVITRON_TOP_SIMON
     s = Scales(length_m=0.03 / 0.55, field_T=0.0136, moment_Am2=0.65)
-    model = A.air_preset("levitron")
-    d = A.air_damping(model, top, s)
+    model = ha.air_preset("levitron")
+    d = ha.air_damping(model, top, s)
     assert d.spin_exponent == 1.5
     I3 = s.from_si(Quantity.INERTIA, top.I3_kgm2)
     w0, w1 = (s.from_si(Quantity.FREQUENCY, w) for w in (254.0, 110.0))
     t_paper = 2 * I3 / d.spin * (w1**-0.5 - w0**-0.5)
-    sd = model.spin_down(A.equivalent_radius(top))
-    t_si = A.hover_time(top.I3_kgm2, sd, 254.0, 110.0).time_s
+    sd = model.spin_down(ha.equivalent_radius(top))
+    t_si = ha.hover_time(top.I3_kgm2, sd, 254.0, 110.0).time_s
     assert t_paper * s.factor(Quantity.TIME) == pytest.approx(t_si, rel=1e-12)
-    a = A.equivalent_radius(top)
+    a = ha.equivalent_radius(top)
     assert d.translational * s.omega0 == pytest.approx(
         model.translational_drag(a) / top.mass_kg, rel=1e-12
     )
@@ -231,7 +232,7 @@ def test_drag_estimates_by_hand() -> None:
     """c_t = 16 mu a + (8/3pi)(1/2) rho 1.17 pi a^2 V and c_r = (32/3) mu a^3 +
     (8/3pi)(4/15) rho 1.17 a^4 V, by hand (1e-12); both small next to the spin-down for the
     Levitron (c_t/m < 1e-3 1/s)."""
-    m = A.AirModel()
+    m = ha.AirModel()
     a, V = 0.0144, 0.01
     rho, mu = m.air.density_kg_m3, m.air.viscosity_Pa_s
     lin = 8 / (3 * math.pi)
@@ -245,11 +246,13 @@ def test_drag_estimates_by_hand() -> None:
 
 
 def test_launch_outside_the_window() -> None:
-    sd = A.air_preset("levitron").spin_down(0.0144)
-    below = A.hover_time(2.2e-6, sd, 100.0, 110.0, 250.0)
-    assert below.status == "below_window" and below.time_s is None
-    above = A.hover_time(2.2e-6, sd, 300.0, 110.0, 250.0)
-    assert above.status == "above_window" and "upper edge" in above.message
+    sd = ha.air_preset("levitron").spin_down(0.0144)
+    below = ha.hover_time(2.2e-6, sd, 100.0, 110.0, 250.0)
+    assert below.status == "below_window"
+    assert below.time_s is None
+    above = ha.hover_time(2.2e-6, sd, 300.0, 110.0, 250.0)
+    assert above.status == "above_window"
+    assert "upper edge" in above.message
     assert rpm_to_rad_per_s(60.0) == pytest.approx(2 * math.pi)
 
 
@@ -264,12 +267,12 @@ def test_launch_outside_the_window() -> None:
 def test_bad_model_input(kwargs: dict[str, object], match: str) -> None:
     if kwargs.get("air", 1) is None:
         with pytest.raises(InvalidParameterError, match="temperature_C"):
-            A.Air(temperature_C=500.0)
+            ha.Air(temperature_C=500.0)
         return
     with pytest.raises(InvalidParameterError, match=match):
-        A.AirModel(**kwargs)  # type: ignore[arg-type]
+        ha.AirModel(**kwargs)  # type: ignore[arg-type]
 
 
 def test_bad_preset_names_the_valid_ones() -> None:
     with pytest.raises(InvalidParameterError, match="default, levitron, flat-disk; got 'x'"):
-        A.air_preset("x")
+        ha.air_preset("x")

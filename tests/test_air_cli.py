@@ -47,7 +47,8 @@ def test_hover_time_json_matches_closed_form(capsys: pytest.CaptureFixture[str])
     assert doc["hover_time_s"] == pytest.approx(t, rel=1e-9)
     assert doc["fall_spin_rpm"] == pytest.approx(doc["spin_window_rpm"][0][0], rel=1e-12)
     assert doc["air"]["radius_m"] == pytest.approx(0.0125, rel=1e-12)  # the disk's own radius
-    assert doc["air"]["regime_ok"] and doc["air"]["law"] == "laminar"
+    assert doc["air"]["regime_ok"]
+    assert doc["air"]["law"] == "laminar"
 
 
 def test_hover_time_text_has_units(capsys: pytest.CaptureFixture[str]) -> None:
@@ -55,14 +56,18 @@ def test_hover_time_text_has_units(capsys: pytest.CaptureFixture[str]) -> None:
     assert status == 0
     lines = out.splitlines()
     assert lines[0].startswith("launch at 2000 rpm: hovers ")
-    assert " s (falls at " in lines[0] and "rpm" in lines[0]
-    assert "N m s^1.5" in lines[1] and "kg/m^3" in lines[1] and " Pa" in lines[1]
+    assert " s (falls at " in lines[0]
+    assert "rpm" in lines[0]
+    assert "N m s^1.5" in lines[1]
+    assert "kg/m^3" in lines[1]
+    assert " Pa" in lines[1]
 
 
 def test_launch_below_window_says_it_does_not_hover(capsys: pytest.CaptureFixture[str]) -> None:
     status, out, _ = _run(capsys, ["hover-time", str(PAPER_LOOP), "--launch-rpm", "500", "--json"])
     doc = json.loads(out)
-    assert status == 0 and doc["hover_time_s"] is None
+    assert status == 0
+    assert doc["hover_time_s"] is None
     assert doc["air"]["status"] == "below_window"
 
 
@@ -79,7 +84,9 @@ def test_air_section_pressure_scaling(tmp_path: Path, capsys: pytest.CaptureFixt
     assert times[1] == pytest.approx(2 * times[0], rel=1e-6)
 
 
-def test_preset_flat_disk_is_the_calibrated_times_factor(capsys: pytest.CaptureFixture[str]) -> None:
+def test_preset_flat_disk_is_the_calibrated_times_factor(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     """The flat disk hovers shape_factor times longer than the calibrated preset (t ~ 1/k)."""
     docs = []
     for air in ("flat-disk", "default"):
@@ -105,7 +112,8 @@ def test_bad_air_section_is_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], air: str, words: tuple[str, ...]
 ) -> None:
     status, out, err = _run(capsys, ["hover-time", str(_with_air(tmp_path, air))])
-    assert status == 2 and out == ""
+    assert status == 2
+    assert out == ""
     assert len(err.strip().splitlines()) == 1
     for w in words:
         assert w in err
@@ -118,7 +126,8 @@ def test_design_report_has_the_air_keys(tmp_path: Path) -> None:
     lo, hi = doc["spin_window_rpm"][0]
     assert doc["launch_spin_rpm"] == pytest.approx(0.5 * (lo + hi), rel=1e-12)
     assert doc["fall_spin_rpm"] == pytest.approx(lo, rel=1e-12)
-    assert doc["hover_time_s"] > 0 and doc["spin_down_k_N_m_s1_5"] > 0
+    assert doc["hover_time_s"] > 0
+    assert doc["spin_down_k_N_m_s1_5"] > 0
     design = load_design(_with_air(tmp_path, "launch_spin_rpm = 1500.0"))
     assert design.air.launch_spin_rpm == 1500.0
     assert design.air.name == "levitron"  # the default preset, with the file's launch spin
@@ -132,7 +141,8 @@ def test_simulate_air_damping_by_hand() -> None:
     top = Top(mass=0.8, I1=0.8 * 0.25**2 / 4, I3=0.8 * 0.25**2 / 2)
     args = argparse.Namespace(air="flat-disk", loop_radius_m=0.05, top_mass_g=20.0, top_radius=0.25)
     damping, doc = cli._simulate_air(args, top)
-    assert doc is not None and damping is not None
+    assert doc is not None
+    assert damping is not None
     model = air_preset("flat-disk")
     a = 0.0125
     omega0 = math.sqrt(9.80665 / 0.05)
@@ -141,4 +151,5 @@ def test_simulate_air_damping_by_hand() -> None:
     )
     assert damping.spin_exponent == 1.5
     none, nodoc = cli._simulate_air(argparse.Namespace(air="none"), top)
-    assert none is None and nodoc is None
+    assert none is None
+    assert nodoc is None

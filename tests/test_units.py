@@ -156,7 +156,8 @@ def test_exact_unit_system_by_hand() -> None:
         assert _close(s.spin_down_factor(p), value, HAND_RTOL), p
     # from_mass_unit: R and m0 given, only mu B0 = m0 g R matters
     t = Scales.from_mass_unit(0.1, 0.1)
-    assert _close(t.mass_kg, 0.1, HAND_RTOL) and t.length_m == 0.1
+    assert _close(t.mass_kg, 0.1, HAND_RTOL)
+    assert t.length_m == 0.1
 
 
 def test_levitron_scale_by_decimal_arithmetic() -> None:

@@ -326,9 +326,7 @@ class AirModel:
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
-            raise InvalidParameterError(
-                f"law must be one of {', '.join(LAWS)}; got {self.law!r}."
-            )
+            raise InvalidParameterError(f"law must be one of {', '.join(LAWS)}; got {self.law!r}.")
         require_in_range("shape_factor", self.shape_factor, 1e-3, 1e3, "1")
         require_in_range("oscillation_speed_m_s", self.oscillation_speed_m_s, 1e-6, 10.0, "m/s")
         if self.launch_spin_rpm is not None:
@@ -745,7 +743,9 @@ def load_air(spec: str) -> AirModel | None:
         with path.open("rb") as fh:
             doc = tomllib.load(fh)
     except OSError as exc:
-        raise _fail(f"--air FILE must be a readable TOML file; got {spec!r} ({exc.strerror}).")
+        raise _fail(
+            f"--air FILE must be a readable TOML file; got {spec!r} ({exc.strerror})."
+        ) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise _fail(f"--air FILE {spec!r} is not valid UTF-8 TOML: {exc}.") from None
     table = doc.get("air", doc)

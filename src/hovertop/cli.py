@@ -1377,14 +1377,13 @@ def _air_lines(doc: dict[str, Any]) -> list[str]:
     )
     if doc.get("hover_time_s") is None:
         return [f"  hover time: none, {air['message']}", f"    air drag: {law}"]
-    out = [
+    return [
         f"  hover time: launched at {doc['launch_spin_rpm']:.0f} rpm it hovers "
         f"{doc['hover_time_s']:.4g} s, until the spin falls to {doc['fall_spin_rpm']:.0f} rpm "
         "(the window's lower edge)",
         f"    air drag: {law}; Re = {air['reynolds_launch']:.3g} to {air['reynolds_fall']:.3g}"
         + ("" if air["regime_ok"] else f" ({air['regime_note']})"),
     ]
-    return out
 
 
 def _cmd_hover_time(args: argparse.Namespace) -> int:

@@ -1450,7 +1450,9 @@ def _air_report(
     top = design.top
     a = model.radius_m if model.radius_m is not None else equivalent_radius(top)
     radius_source = (
-        "air.radius_m" if model.radius_m is not None else "disk with the top's m and I3: sqrt(2 I3/m)"
+        "air.radius_m"
+        if model.radius_m is not None
+        else "disk with the top's m and I3: sqrt(2 I3/m)"
     )
     sd = model.spin_down(a)
     s: Scales = hover["scales"]
@@ -1525,16 +1527,14 @@ def _air_report(
 
 
 def hover_time_report(design: Design, launch_rpm: float | None = None) -> dict[str, Any]:
-    """"Launch at X rpm: hovers Y s": the hover keys of :func:`analyse` alone (SI).
+    """The hover keys of :func:`analyse` alone, "launch at X rpm: hovers Y s" (SI).
 
     ``launch_rpm`` (rpm; None: the file's or the window's middle). Keys ``launch_spin_rpm``,
     ``hover_time_s`` (None outside the window), ``fall_spin_rpm``, ``spin_down_k_N_m_s1_5``,
     ``spin_window_rpm`` and ``air`` (details, ``status``, ``message``).
     """
     if launch_rpm is not None and not (math.isfinite(launch_rpm) and 0 < launch_rpm <= 1e6):
-        raise InvalidParameterError(
-            f"launch spin must be in (0, 1e6] rpm; got {launch_rpm!r}."
-        )
+        raise InvalidParameterError(f"launch spin must be in (0, 1e6] rpm; got {launch_rpm!r}.")
     hover = _hover(design, design.base, design.top)
     out, _curve = _air_report(design, hover, launch_rpm)
     out["spin_window_rpm"] = [
