@@ -1383,7 +1383,7 @@ def _air_lines(doc: dict[str, Any]) -> list[str]:
         "(the window's lower edge)",
         f"    air drag: {law}; Re = {air['reynolds_launch']:.3g} to {air['reynolds_fall']:.3g}"
         + ("" if air["regime_ok"] else f" ({air['regime_note']})"),
-    ]
+    ] + ([f"    note: {air['note']}"] if air.get("note") else [])
 
 
 def _cmd_hover_time(args: argparse.Namespace) -> int:

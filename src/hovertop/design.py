@@ -1537,6 +1537,11 @@ def hover_time_report(design: Design, launch_rpm: float | None = None) -> dict[s
         raise InvalidParameterError(f"launch spin must be in (0, 1e6] rpm; got {launch_rpm!r}.")
     hover = _hover(design, design.base, design.top)
     out, _curve = _air_report(design, hover, launch_rpm)
+    if not design.axisymmetric:
+        out["air"]["note"] = (
+            "the base is not axisymmetric: this uses the on-axis window; hovertop design checks "
+            "the full model"
+        )
     out["spin_window_rpm"] = [
         [rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)] for lo, hi in hover["windows_rad_s"]
     ]
@@ -1681,6 +1686,19 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         doc["reference"] = dict(design.reference)
     say("air: spin-down and hover time")
     air_keys, spin_curve = _air_report(design, hover)
+    air_keys["air"]["window_model"] = "point dipole on the axis (spin_window_rpm)"
+    full = doc.get("full_model")
+    fm = doc.get("finite_magnet")
+    if isinstance(full, dict) and not full.get("spin_window_rpm"):
+        air_keys["air"]["note"] = (
+            "the full model of this non-axisymmetric base finds no stable spin: the hover "
+            "time of the on-axis window does not apply"
+        )
+    elif isinstance(fm, dict) and fm.get("spin_window_rad_s"):
+        air_keys["air"]["note"] = (
+            "the hover time uses the point dipole's window; the finite top magnet's window is "
+            "finite_magnet.spin_window_rpm"
+        )
     doc.update(air_keys)
     _translate_errors(doc)
     doc["verdict"], doc["headline"] = _verdict(doc)
