@@ -1687,9 +1687,9 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
     say("air: spin-down and hover time")
     air_keys, spin_curve = _air_report(design, hover)
     air_keys["air"]["window_model"] = "point dipole on the axis (spin_window_rpm)"
-    full = doc.get("full_model")
+    full_model = doc.get("full_model")
     fm = doc.get("finite_magnet")
-    if isinstance(full, dict) and not full.get("spin_window_rpm"):
+    if isinstance(full_model, dict) and not full_model.get("spin_window_rpm"):
         air_keys["air"]["note"] = (
             "the full model of this non-axisymmetric base finds no stable spin: the hover "
             "time of the on-axis window does not apply"
@@ -1698,6 +1698,11 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         air_keys["air"]["note"] = (
             "the hover time uses the point dipole's window; the finite top magnet's window is "
             "finite_magnet.spin_window_rpm"
+        )
+    elif isinstance(fm, dict):
+        air_keys["air"]["note"] = (
+            "the finite top magnet (the real model) finds no stable spin as built: the hover "
+            "time of the point dipole's window does not apply until that is fixed"
         )
     doc.update(air_keys)
     _translate_errors(doc)
