@@ -742,10 +742,52 @@ def _progress_bar(label: str) -> Callable[[float], None]:
     return report
 
 
+def _simulate_air(args: argparse.Namespace, top: Any) -> tuple[Any, dict[str, Any] | None]:
+    """The Damping of ``--air`` for the flight's top (hovertop.air), and its JSON summary.
+
+    The flight is in the paper's units; its SI size comes from --loop-radius-m (R) and
+    --top-mass-g (the top's mass, so m0 = mass / top.mass): the air's friction needs both.
+    """
+    if args.air is None or args.air == "none":
+        return None, None
+    from hovertop.air import air_damping, load_air
+    from hovertop.presets import TopSI
+    from hovertop.units import Quantity, Scales
+
+    model = load_air(args.air)
+    if model is None:  # pragma: no cover - "none" is handled above
+        return None, None
+    R, mass_kg = args.loop_radius_m, args.top_mass_g * 1e-3
+    s = Scales.from_mass_unit(R, mass_kg / top.mass)
+    top_si = TopSI(
+        mass_kg=mass_kg,
+        moment_Am2=s.to_si(Quantity.MOMENT, top.moment),
+        I1_kgm2=s.to_si(Quantity.INERTIA, top.I1),
+        I3_kgm2=s.to_si(Quantity.INERTIA, top.I3),
+    )
+    radius = None if args.top_radius is None else s.to_si(Quantity.LENGTH, args.top_radius)
+    d = air_damping(model, top_si, s, radius)
+    return d, {
+        "model": model.name,
+        "law": model.law,
+        "shape_factor": model.shape_factor,
+        "loop_radius_m": R,
+        "top_mass_g": args.top_mass_g,
+        "damping": {
+            "translational": d.translational,
+            "tilt": d.tilt,
+            "spin": d.spin,
+            "spin_exponent": d.spin_exponent,
+        },
+        "units": "translational, tilt: sqrt(g/R); spin: m0 g R / sqrt(g/R)^spin_exponent",
+    }
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from hovertop._validation import require_positive, require_real
+    from hovertop.damping import NO_DAMPING
     from hovertop.dynamics import FlightLimits, System, initial_state
     from hovertop.errors import NoEquilibriumError
     from hovertop.linearize import (
@@ -764,7 +806,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         simulate,
         spectral_lines,
     )
-    from hovertop.stability import mode_frequencies
+    from hovertop.stability import mode_frequencies, spin_windows
 
     spin = require_real("--spin", args.spin, "sqrt(g/R)")
     t_end = require_positive("--t-end", args.t_end, "sqrt(R/g)")
@@ -774,7 +816,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     perturb = _parse_perturb(args.perturb)
     _require_rigid_body(args)
     loop, height, top = _loop_hover(args)
-    system = System(loop, top, tilt)
+    damping, air_doc = _simulate_air(args, top)  # --air (hovertop.air); None without friction
+    system = System(loop, top, tilt, damping=damping if damping is not None else NO_DAMPING)
+    if air_doc is not None:
+        air_doc["applied"] = True
     note = ""
     try:
         eq = full_equilibrium(system, None if tilt else [0.0, 0.0, height])
@@ -821,13 +866,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         axis=axis,
         spin=spin,
     )
+    limits = FlightLimits(up=1.0 if eq.axis[2] >= 0 else -1.0)  # upright = the hover's sense
+    if system.damping.spin > 0.0:  # an undriven flight ends when the spin leaves the window
+        edge = next(
+            (w.lower for w in spin_windows(top, loop.axial_field(height)) if abs(spin) in w),
+            None,
+        )
+        if edge is not None and edge > 0.0:
+            limits = limits.for_top(top, edge)
+            if air_doc is not None:
+                air_doc["spun_down_below"] = edge
     progress = _progress_bar("simulate")  # stderr, also with --json
     traj = simulate(
         system,
         y0,
         t_end,
         method=args.method,
-        limits=FlightLimits(up=1.0 if eq.axis[2] >= 0 else -1.0),  # upright = the hover's sense
+        limits=limits,
         sample_dt=args.sample_dt,
         progress=progress,
         chunks=40,
@@ -917,6 +972,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "tilt_deg": tilt,
         "equilibrium": [float(v) for v in eq.position],
         "equilibrium_note": note,
+        "air": air_doc,
         "units": {
             "time": "sqrt(R/g)",
             "frequency": "sqrt(g/R)",
@@ -952,6 +1008,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     if note:
         print(f"  note: {note}")
+    if air_doc is not None:
+        d = air_doc["damping"]
+        print(
+            f"  air ({air_doc['model']}, R = {air_doc['loop_radius_m']:g} m, top "
+            f"{air_doc['top_mass_g']:g} g): spin-down k = {d['spin']:.4g} m0 g R/omega0^"
+            f"{d['spin_exponent']:g}, translational {d['translational']:.3g} and tilt "
+            f"{d['tilt']:.3g} sqrt(g/R)" + (f"; {air_doc['note']}" if "note" in air_doc else "")
+        )
     print(f"  status: {traj.status} after t = {traj.t_survived:.6g} sqrt(R/g) (of {t_end:g})")
     print(f"  energy drift {traj.energy_drift:.3e}, J_z drift {traj.jz_drift:.3e} (relative)")
     print(
@@ -1458,6 +1522,91 @@ def _cmd_spintrap(args: argparse.Namespace) -> int:
     return 0
 
 
+# hovertop hover-time (air friction: hovertop.air)
+# --------------------------------------------------------------------------------------------
+
+
+def _air_lines(doc: dict[str, Any]) -> list[str]:
+    """The hover-time lines of a design report (SI units in every line)."""
+    air = doc.get("air")
+    if not isinstance(air, dict):
+        return []
+    law = (
+        f"{air['law']} law, k = {air['spin_down_k_SI']:.4g} {air['spin_down_k_unit']}, "
+        f"shape factor {air['shape_factor']:.3g} ({air['model']}), air "
+        f"{air['temperature_C']:g} C, {air['pressure_Pa']:g} Pa, rho "
+        f"{air['density_kg_m3']:.4g} kg/m^3"
+    )
+    if doc.get("hover_time_s") is None:
+        return [f"  hover time: none, {air['message']}", f"    air drag: {law}"]
+    return [
+        f"  hover time: launched at {doc['launch_spin_rpm']:.0f} rpm it hovers "
+        f"{doc['hover_time_s']:.4g} s, until the spin falls to {doc['fall_spin_rpm']:.0f} rpm "
+        "(the window's lower edge)",
+        f"    air drag: {law}; Re = {air['reynolds_launch']:.3g} to {air['reynolds_fall']:.3g}"
+        + ("" if air["regime_ok"] else f" ({air['regime_note']})"),
+    ] + ([f"    note: {air['note']}"] if air.get("note") else [])
+
+
+def _cmd_hover_time(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from hovertop.air import load_air
+    from hovertop.design import hover_time_report, load_design
+
+    design = load_design(args.file)
+    if args.air is not None:
+        model = load_air(args.air)
+        if model is None:
+            raise InvalidParameterError(
+                "--air none has no hover time to give (no spin-down); use default, a preset "
+                "or a FILE.toml."
+            )
+        design = replace(design, air=model, air_note=f"--air {args.air}")
+    doc = hover_time_report(design, args.launch_rpm)
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2))
+        return 0
+    air = doc["air"]
+    if doc["hover_time_s"] is None:
+        print(f"{doc['name']}: {air['message']}")
+    else:
+        print(
+            f"launch at {doc['launch_spin_rpm']:.0f} rpm: hovers {doc['hover_time_s']:.4g} s "
+            f"(falls at {doc['fall_spin_rpm']:.0f} rpm, the lower edge of the spin window "
+            + ", ".join(f"{lo:.0f}-{_format(hi, 4)} rpm" for lo, hi in doc["spin_window_rpm"])
+            + ")"
+        )
+    print(_air_lines(doc)[1].strip())
+    return 0
+
+
+def _add_hover_time_parser(sub: Any) -> None:
+    ht = sub.add_parser(
+        "hover-time",
+        help="how long a design's top hovers before air drag slows it out of the window",
+        description=(
+            "Quasi-static spin-down by air drag (hovertop.air: laminar rotating-disk boundary "
+            "layer by default, calibrated to the Levitron's measured 2 minutes) from a launch "
+            "spin to the lower edge of the design's spin window: 'launch at X rpm: hovers Y s'."
+            " Takes about a second."
+        ),
+    )
+    ht.add_argument("file", metavar="DESIGN.toml", help="the design file (its [air] section)")
+    ht.add_argument(
+        "--launch-rpm",
+        type=_number("rpm", 1e-3, 1e6),
+        help="launch spin, rpm (default: [air] launch_spin_rpm, else the window's middle)",
+    )
+    ht.add_argument(
+        "--air",
+        metavar="default|flat-disk|FILE.toml",
+        help="air model instead of the design's [air] section (a preset or a TOML [air] table)",
+    )
+    ht.add_argument("--json", action="store_true", help="print JSON instead of text")
+    ht.set_defaults(func=_cmd_hover_time)
+
+
 # --------------------------------------------------------------------------------------------
 # hovertop design
 # --------------------------------------------------------------------------------------------
@@ -1540,6 +1689,7 @@ def _design_lines(doc: dict[str, Any]) -> list[str]:
             f"  spin window: {lo:.0f} to {_format(hi, 4)} rpm  ({lo_r:.1f} to "
             f"{_format(hi_r, 4)} rad/s, {lo_s:.2f} to {_format(hi_s, 4)} rps)"
         )
+    out += _air_lines(doc)  # hover time (hovertop.air)
     out += _reference_lines(doc)
     out.append(
         f"  vertical mode {doc['vertical_Hz']:.3g} Hz; adiabatic lateral mode "
@@ -1744,6 +1894,9 @@ def _write_design(out_dir: str, report: Any) -> list[str]:
         str(out / "mass_window_g.png"),
     )
     files += ["stability_region_rpm_mm.png", "mass_window_g.png"]
+    if report.figures.get("spin_down") is not None:  # hover time (hovertop.air)
+        plots.save(plots.plot_spin_down(report.figures["spin_down"]), str(out / "spin_down.png"))
+        files.append("spin_down.png")
     with (out / "design.json").open("w") as fh:
         json.dump(_json_safe(report.as_json()), fh, indent=2)
     files.append("design.json")
@@ -1935,6 +2088,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="sampling interval of the stored trajectory, sqrt(R/g), 1e-4 to 10; "
         "default %(default)s",
     )
+    sim.add_argument(
+        "--air",
+        metavar="default|none|flat-disk|FILE.toml",
+        help="air friction (hovertop.air): a preset or a TOML [air] table; default none",
+    )
+    sim.add_argument(
+        "--loop-radius-m",
+        type=_number("m", 1e-4, 100.0),
+        default=0.05,
+        help="the loop radius R in metres, for --air only; default %(default)s",
+    )
+    sim.add_argument(
+        "--top-mass-g",
+        type=_number("g", 1e-3, 1e7),
+        default=20.0,
+        help="the top's mass in grams (sets m0), for --air only; default %(default)s",
+    )
     sim.add_argument("--out", metavar="DIR", help="write trajectory.csv, summary.json, flight.png")
     sim.add_argument("--json", action="store_true", help="print JSON instead of text")
     sim.set_defaults(func=_cmd_simulate)
@@ -1974,6 +2144,7 @@ def build_parser() -> argparse.ArgumentParser:
     dz.add_argument("--out", metavar="DIR", help="write figures (SI units) and design.json")
     dz.add_argument("--json", action="store_true", help="print JSON instead of text")
     dz.set_defaults(func=_cmd_design)
+    _add_hover_time_parser(sub)
 
     sc = sub.add_parser(
         "scale",
@@ -2148,7 +2319,7 @@ def _error_kind(exc: BaseException) -> tuple[str, int]:
     return "computation_failed", 1
 
 
-_COMMANDS = ("paper", "window", "simulate", "tilt", "design")
+_COMMANDS = ("paper", "window", "simulate", "tilt", "design", "hover-time")
 
 
 def _command_of(argv: Sequence[str]) -> str | None:
