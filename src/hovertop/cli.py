@@ -1,4 +1,4 @@
-"""Command-line interface: ``hovertop paper | window | simulate | tilt | design``.
+"""Command-line interface: ``hovertop paper | window | simulate | tilt | design | sweep``.
 
 Exit codes: 0 success; 2 bad input (the message names the flag, the value typed and the valid
 range); 1 a physics failure (no equilibrium, no vertical stability) or a failed computation;
@@ -122,6 +122,17 @@ def _count(text: str) -> int:
         value = 0
     if not 2 <= value <= 10000:
         raise argparse.ArgumentTypeError(f"must be an integer in [2, 10000]; got {_typed(text)}")
+    return value
+
+
+def _positive_count(text: str) -> int:
+    """--workers, --chunk-size: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {_typed(text)}")
     return value
 
 
@@ -1591,6 +1602,58 @@ def _write_design(out_dir: str, report: Any) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------------
+# hovertop sweep
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from hovertop.sweep import load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    try:
+        result = run_sweep(
+            args.spec,
+            args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            chunk_size=args.chunk_size,
+            progress=not args.quiet,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"hovertop sweep: the finished chunks are in {args.out}; run the same command "
+            "again to compute the rest.",
+            file=sys.stderr,
+        )
+        raise
+    rate = result.n_computed / result.elapsed_s if result.elapsed_s > 0 else None
+    doc = {
+        "out": str(result.out),
+        "command": spec.command,
+        "n_points": result.n_points,
+        "n_done_before": result.n_done_before,
+        "n_computed": result.n_computed,
+        "n_errors": result.n_errors,
+        "complete": result.complete,
+        "elapsed_s": result.elapsed_s,
+        "points_per_s": rate,
+    }
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2))
+        return 0
+    print(f"Sweep of hovertop {spec.command}: {result.n_points} points in {result.out}")
+    if result.n_done_before:
+        print(f"  {result.n_done_before} points were already done (resumed)")
+    print(
+        f"  computed {result.n_computed} points in {result.elapsed_s:.3g} s"
+        + (f" ({rate:.3g} points/s)" if rate else "")
+        + f"; {result.n_errors} with status error"
+    )
+    print("  read them with hovertop.sweep.read_results(DIR) (a pyarrow Table)")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 
 
 #: Ranges of the command-line numbers (closed intervals), chosen to hold every physical top
@@ -1846,6 +1909,38 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--out", metavar="DIR", help="write scale.png and scale.json there")
     sc.add_argument("--json", action="store_true", help="print JSON instead of text")
     sc.set_defaults(func=_cmd_scale)
+
+    sw = sub.add_parser(
+        "sweep",
+        help="one command over many parameter points, from a TOML spec, into Parquet",
+        description=(
+            "Evaluate window, design or simulate over a grid, random or Latin-hypercube sample "
+            "of its flags (layout: the docstring of hovertop.sweep) and write one row per point "
+            "to a Parquet dataset in --out DIR, chunk by chunk; a sweep that was stopped resumes "
+            "when run again with the same spec and DIR. Progress on stderr."
+        ),
+    )
+    sw.add_argument("spec", metavar="SPEC.toml", help="the sweep spec")
+    sw.add_argument("--out", required=True, metavar="DIR", help="folder of the Parquet dataset")
+    sw.add_argument(
+        "--workers",
+        type=_positive_count,
+        help="local worker processes (default: the usable cores; 1 runs in this process)",
+    )
+    sw.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="address of a dask.distributed scheduler to run on, e.g. tcp://127.0.0.1:8786",
+    )
+    sw.add_argument(
+        "--chunk-size",
+        dest="chunk_size",
+        type=_positive_count,
+        help="points per task and per Parquet file (default: about 8 chunks per worker)",
+    )
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sw.set_defaults(func=_cmd_sweep)
     return parser
 
 
@@ -1940,7 +2035,7 @@ def _error_kind(exc: BaseException) -> tuple[str, int]:
     return "computation_failed", 1
 
 
-_COMMANDS = ("paper", "window", "simulate", "tilt", "design")
+_COMMANDS = ("paper", "window", "simulate", "tilt", "design", "sweep")
 
 
 def _command_of(argv: Sequence[str]) -> str | None:
