@@ -112,7 +112,7 @@ def window_point(params: dict[str, Value]) -> dict[str, Any]:
 
 
 def simulate_point(params: dict[str, Value]) -> dict[str, Any]:
-    """``hovertop simulate --json`` at one point (the flight's ``status`` is ``simulate_status``)."""
+    """``hovertop simulate --json`` at one point (the flight's status: ``simulate_status``)."""
     return _cli_json("simulate", params)
 
 
@@ -136,7 +136,7 @@ _NOT_SWEPT = {"json": "every point runs with --json", "out": "each point's resul
 _CAPTURE = threading.Lock()
 
 
-class _PointFailed(Exception):
+class _PointFailedError(Exception):
     """A command that ran but reported a failure: its message and what it printed."""
 
     def __init__(self, message: str, outputs: dict[str, Any]) -> None:
@@ -218,7 +218,7 @@ def _cli_json(command: str, params: Mapping[str, Value]) -> dict[str, Any]:
         doc = {"output": doc}
     if status != 0:
         message = doc.pop("error", None) or f"{command} exited with status {status}"
-        raise _PointFailed(str(message), doc)
+        raise _PointFailedError(str(message), doc)
     return doc
 
 
@@ -235,7 +235,7 @@ def _evaluate(
     error: str | None = None
     try:
         outputs = point(dict(params))
-    except _PointFailed as exc:
+    except _PointFailedError as exc:
         error, outputs = _one_line(str(exc)), exc.outputs
     except HovertopError as exc:
         error, outputs = _one_line(str(exc)), {}
@@ -270,16 +270,23 @@ def _finite(value: Any) -> Any:
     return value
 
 
+def _nested_scalars(value: Any) -> bool:
+    """Whether ``value`` is a list (of lists ...) of scalars: a Parquet list column."""
+    if isinstance(value, list | tuple):
+        return all(_nested_scalars(v) for v in value)
+    return _scalar(value)
+
+
 def _flatten(doc: Mapping[str, Any], prefix: str = "") -> Iterator[tuple[str, Any]]:
-    """Columns of a JSON document: scalars, lists of scalars, and the rest as JSON text."""
+    """Columns of a JSON document: scalars, lists (of lists) of scalars, the rest JSON text."""
     for key, value in doc.items():
         name = f"{prefix}{key}"
         if isinstance(value, Mapping):
             yield from _flatten(value, name + "_")
         elif _scalar(value):
             yield name, _finite(value)
-        elif isinstance(value, list | tuple) and all(_scalar(v) for v in value):
-            yield name, [_finite(v) for v in value]
+        elif _nested_scalars(value):
+            yield name, _json_safe(value)
         else:
             yield name, json.dumps(_json_safe(value), allow_nan=False)
 
@@ -320,7 +327,12 @@ class Sample:
         if self.kind == "lhs":
             from scipy.stats import qmc
 
-            unit = qmc.LatinHypercube(d=d, rng=np.random.default_rng(self.seed)).random(self.n)
+            rng = np.random.default_rng(self.seed)
+            try:
+                engine = qmc.LatinHypercube(d=d, rng=rng)
+            except TypeError:  # pragma: no cover - scipy < 1.15 names it seed
+                engine = qmc.LatinHypercube(d=d, seed=rng)
+            unit = engine.random(self.n)
         else:
             unit = np.random.default_rng(self.seed).random((self.n, d))
         columns = {}
@@ -408,7 +420,9 @@ def load_spec(path: str | Path) -> SweepSpec:
         with p.open("rb") as fh:
             doc = tomllib.load(fh)
     except OSError as exc:
-        raise _spec_error(f"SPEC must be a readable TOML file; got {str(p)!r} ({exc.strerror}).")
+        raise _spec_error(
+            f"SPEC must be a readable TOML file; got {str(p)!r} ({exc.strerror})."
+        ) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise _spec_error(f"SPEC {str(p)!r} is not valid TOML: {exc}.") from None
     return parse_spec(doc)
@@ -680,9 +694,7 @@ def _check_folder(out: Path, spec: SweepSpec, text: str | None) -> None:
 
 
 def _as_toml(doc: Mapping[str, Any]) -> str:
-    return "# written by hovertop.sweep from an API call; the spec as JSON:\n# " + json.dumps(
-        doc
-    )
+    return "# written by hovertop.sweep from an API call; the spec as JSON:\n# " + json.dumps(doc)
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -872,5 +884,35 @@ def read_results(out: str | Path) -> Any:
             raise InvalidParameterError(f"{str(out)!r} holds no sweep (no {_SPEC_JSON}).")
         return pa.table({"point_id": pa.array([], pa.int64())})
     tables = [pq.read_table(p) for p in parts]
-    table = pa.concat_tables(tables, promote_options="permissive")
+    try:
+        table = pa.concat_tables(tables, promote_options="permissive")
+    except (pa.ArrowInvalid, pa.ArrowTypeError):  # e.g. [] in one chunk, JSON text in another
+        table = pa.concat_tables(_as_text_where_types_clash(tables), promote_options="permissive")
     return table.take(pc.sort_indices(table, sort_keys=[("point_id", "ascending")]))
+
+
+def _as_text_where_types_clash(tables: list[Any]) -> list[Any]:
+    """The tables with each column whose types cannot be unified turned into JSON text."""
+    import pyarrow as pa
+
+    types: dict[str, set[Any]] = {}
+    for table in tables:
+        for f in table.schema:
+            types.setdefault(f.name, set()).add(f.type)
+    clash = set()
+    for name, kinds in types.items():
+        try:
+            pa.unify_schemas([pa.schema([(name, t)]) for t in kinds], promote_options="permissive")
+        except (pa.ArrowInvalid, pa.ArrowTypeError):
+            clash.add(name)
+    out = []
+    for table in tables:
+        for name in clash & set(table.column_names):
+            column = table.column(name)
+            if pa.types.is_string(column.type):
+                continue
+            text = [None if v is None else json.dumps(v) for v in column.to_pylist()]
+            i = table.column_names.index(name)
+            table = table.set_column(i, name, pa.array(text, pa.string()))
+        out.append(table)
+    return out
