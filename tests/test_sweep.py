@@ -309,12 +309,19 @@ def test_cli_summary_and_design_parameters(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     spec = spec_file(tmp_path, ISSUE_SPEC.replace("num = 4000", "num = 3"))
-    status = main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--workers", "1", "--json"])
+    argv = ["sweep", str(spec), "--out", str(tmp_path / "o"), "--workers", "1", "--json"]
+    status = main([*argv, "--chunk-size", "1"])
     doc = json.loads(capsys.readouterr().out)
     assert status == 0
     assert doc["n_points"] == 3
     assert doc["n_computed"] == 3
     assert doc["complete"]
+    # a damaged part file (a crash of the machine) is set aside and its point computed again
+    part = sorted((tmp_path / "o").glob("part-*.parquet"))[0]
+    part.write_bytes(b"not parquet")
+    redo = run_sweep(spec, tmp_path / "o", workers=1)
+    assert (redo.n_done_before, redo.n_computed) == (2, 1)
+    assert [r["point_id"] for r in read_results(tmp_path / "o").to_pylist()] == [0, 1, 2]
     design = parse_spec(
         {"sweep": {"command": "design", "grid": {"file": {"values": ["a.toml", "b.toml"]}}}}
     )

@@ -660,7 +660,11 @@ def _finished_ids(out: Path) -> set[int]:
 
     done: set[int] = set()
     for path in _parts(out):
-        ids = pq.read_table(path, columns=["point_id"]).column("point_id").to_pylist()
+        try:
+            ids = pq.read_table(path, columns=["point_id"]).column("point_id").to_pylist()
+        except (OSError, ValueError, KeyError):  # damaged (e.g. by a crash of the machine)
+            path.rename(path.with_name(f"_damaged-{path.name}"))  # its points are redone
+            continue
         done.update(ids)
     return done
 
