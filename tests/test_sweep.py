@@ -326,3 +326,50 @@ def test_cli_summary_and_design_parameters(
         {"sweep": {"command": "design", "grid": {"file": {"values": ["a.toml", "b.toml"]}}}}
     )
     assert design.n_points == 2
+
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper_loop_10cm.toml"
+
+
+def test_design_keys_as_parameters() -> None:
+    import tomllib
+
+    from hovertop.sweep import _design_text
+
+    # the changed file, read back by tomllib (an independent reader): the key set, the rest kept
+    original = tomllib.loads(EXAMPLE.read_text())
+    changed = tomllib.loads(_design_text(EXAMPLE, {"top.mass_g": 19.5, "base.magnet.0.z_m": 0.001}))
+    assert changed["top"]["mass_g"] == 19.5
+    assert changed["base"]["magnet"][0]["z_m"] == 0.001
+    changed["top"]["mass_g"] = original["top"]["mass_g"]
+    changed["base"]["magnet"][0]["z_m"] = original["base"]["magnet"][0]["z_m"]
+    assert changed == original
+    for key, words in [
+        ("top.mass_gg", ["mass_gg", "'mass_g'"]),  # design's own reader names the nearest key
+        ("tpo.mass_g", ["tpo.mass_g", "no table tpo"]),
+        ("base.magnet.3.radius_m", ["base.magnet.3", "0 to 0"]),
+    ]:
+        with pytest.raises(InvalidParameterError) as info:
+            parse_spec({"sweep": {"command": "design", "fixed": {"file": str(EXAMPLE), key: 1.0}}})
+        assert all(w in str(info.value) for w in words), str(info.value)
+    with pytest.raises(InvalidParameterError, match="needs file"):
+        parse_spec({"sweep": {"command": "design", "fixed": {"top.mass_g": 1.0}}})
+
+
+@pytest.mark.slow
+def test_design_sweep_over_top_mass(tmp_path: Path) -> None:
+    spec = parse_spec(
+        {
+            "sweep": {
+                "command": "design",
+                "fixed": {"file": str(EXAMPLE)},
+                "grid": {"top.mass_g": {"values": [19.5, 20.0]}},
+            }
+        }
+    )
+    result = run_sweep(spec, tmp_path / "d", workers=1)
+    rows = read_results(tmp_path / "d").to_pylist()
+    assert result.complete
+    assert [r["top_mass_g"] for r in rows] == [19.5, 20.0]
+    # the example's comment: a 20 g top hovers at h = 0.55 R = 27.5 mm of the R = 5 cm loop
+    assert rows[1]["hover_height_m"] == pytest.approx(0.0275, rel=1e-3)

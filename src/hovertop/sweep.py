@@ -117,8 +117,90 @@ def simulate_point(params: dict[str, Value]) -> dict[str, Any]:
 
 
 def design_point(params: dict[str, Value]) -> dict[str, Any]:
-    """``hovertop design FILE --json`` for the design file ``params["file"]``."""
-    return _cli_json("design", params)
+    """``hovertop design FILE --json`` for the design file ``params["file"]``.
+
+    A parameter with a dotted name sets that key of the file first (``"top.mass_g"``,
+    ``"base.magnet.0.radius_m"``: tables by name, arrays of tables by index from 0); the
+    changed design is written to a temporary file of the same name, which the command reads.
+    """
+    overrides = {k: v for k, v in params.items() if "." in k}
+    if not overrides:
+        return _cli_json("design", params)
+    import tempfile
+
+    source = Path(str(params.get("file")))
+    with tempfile.TemporaryDirectory(prefix="hovertop-sweep-") as tmp:
+        changed = Path(tmp) / source.name
+        changed.write_text(_design_text(source, overrides))
+        rest = {k: v for k, v in params.items() if k not in overrides} | {"file": str(changed)}
+        return _cli_json("design", rest)
+
+
+def _design_text(source: Path, overrides: Mapping[str, Value]) -> str:
+    """The TOML text of the design file ``source`` with the dotted keys set."""
+    try:
+        with source.open("rb") as fh:
+            doc: dict[str, Any] = tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InvalidParameterError(
+            f"file must be a readable TOML design file; got {str(source)!r} ({exc})."
+        ) from None
+    for path, value in overrides.items():
+        *parents, last = path.split(".")
+        node: Any = doc
+        for i, part in enumerate(parents):
+            where = ".".join(parents[: i + 1])
+            if isinstance(node, list):
+                if not part.isdigit() or int(part) >= len(node):
+                    raise InvalidParameterError(
+                        f"{path}: {where} must be an index 0 to {len(node) - 1} of that array "
+                        f"of tables; got {part!r}."
+                    )
+                node = node[int(part)]
+            elif isinstance(node, dict) and isinstance(node.get(part), dict | list):
+                node = node[part]
+            else:
+                raise InvalidParameterError(
+                    f"{path}: the design file {str(source)!r} has no table {where}."
+                )
+        if not isinstance(node, dict):
+            raise InvalidParameterError(f"{path}: {'.'.join(parents)} is not a table.")
+        node[last] = value
+    return _toml(doc)
+
+
+def _toml(doc: Mapping[str, Any], prefix: str = "") -> str:
+    """A TOML document (tables, arrays of tables, scalars and arrays of scalars)."""
+    lines = []
+    tables: list[tuple[str, Any, bool]] = []
+    for key, value in doc.items():
+        if isinstance(value, Mapping):
+            tables.append((key, value, False))
+        elif isinstance(value, list) and value and all(isinstance(v, Mapping) for v in value):
+            tables.append((key, value, True))
+        else:
+            lines.append(f"{json.dumps(key)} = {_toml_value(value)}")
+    text = "\n".join(lines) + "\n"
+    for key, value, many in tables:
+        name = f"{prefix}{json.dumps(key)}"
+        for table in value if many else [value]:
+            text += f"\n[[{name}]]\n" if many else f"\n[{name}]\n"
+            text += _toml(table, name + ".")
+    return text
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise InvalidParameterError(f"a design value must be TOML data; got {value!r}.")
 
 
 #: The sweepable commands: name -> point function. One more command is one more line here
@@ -456,6 +538,9 @@ def parse_spec(doc: Mapping[str, Any]) -> SweepSpec:
                 f"sweep.{section}.{name}: --{name} is not a parameter of a point "
                 f"({_NOT_SWEPT[name]})."
             )
+        if command == "design" and "." in name:
+            seen[name] = section
+            return None  # a key of the design file: checked by design's own reader
         if flags and name not in flags:
             raise _spec_error(
                 f"sweep.{section}.{name}: {command} has no flag --{name.replace('_', '-')}"
@@ -494,9 +579,39 @@ def parse_spec(doc: Mapping[str, Any]) -> SweepSpec:
             ranges.append((name, start, stop, log))
         sample = Sample(kind, n, seed, tuple(ranges))
     spec = SweepSpec(command, tuple(fixed), tuple(grid), sample)
+    if command == "design":
+        _check_design(spec)
     if spec.n_points > 10**8:
         raise _spec_error(f"at most 10^8 points; this spec has {spec.n_points}.")
     return spec
+
+
+def _check_design(spec: SweepSpec) -> None:
+    """A design sweep names its file; with a fixed file, its dotted keys are checked now."""
+    if "file" not in spec.parameters:
+        raise _spec_error("a design sweep needs file (the design's TOML file) in sweep.fixed.")
+    fixed = dict(spec.fixed)
+    dotted = [k for k in spec.parameters if "." in k]
+    if not dotted or "file" not in fixed:
+        return
+    import tempfile
+
+    from hovertop.design import load_design
+
+    first = spec.points()[0] if spec.n_points <= 10**6 else None
+    if first is None:
+        return
+    source = Path(str(fixed["file"]))
+    overrides = {k: first[k] for k in dotted}
+    try:
+        with tempfile.TemporaryDirectory(prefix="hovertop-sweep-") as tmp:
+            changed = Path(tmp) / source.name
+            changed.write_text(_design_text(source, overrides))
+            load_design(changed)
+    except InvalidParameterError as exc:
+        message = str(exc)
+        named = any(k in message for k in dotted)
+        raise _spec_error(message if named else f"{', '.join(dotted)}: {message}") from None
 
 
 def _table(sweep: Mapping[str, Any], key: str) -> Mapping[str, Any]:
