@@ -1936,7 +1936,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--chunk-size",
         dest="chunk_size",
         type=_positive_count,
-        help="points per task and per Parquet file (default: about 8 chunks per worker)",
+        help="points per task and per Parquet file (default: about 32 chunks per worker)",
     )
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -17,7 +17,8 @@ A sweep is described by a TOML file (the *spec*)::
 
 Each parameter is a flag of the command's command line without the dashes, with underscores
 for hyphens (``--top-radius`` is ``top_radius``, ``--mass-kg`` is ``mass_kg``; design's FILE is
-``file``), in the units that flag takes. The points are the grid's product times the sample
+``file``), in the units that flag takes. For ``design``, a dotted name sets a key of the design
+file (``"top.mass_g"``, ``"base.magnet.0.radius_m"``: arrays of tables by index from 0). The points are the grid's product times the sample
 (grid outer, sample inner), plus the fixed values; ``point_id`` numbers them in that order, so
 the same spec always gives the same ids.
 
@@ -904,8 +905,8 @@ def run_sweep(
     scheduler : str, optional
         Address of a ``dask.distributed`` scheduler to run on instead.
     chunk_size : int, optional
-        Points per task and per Parquet file (default: about eight chunks per worker, at most
-        500 points).
+        Points per task and per Parquet file (default: about 32 chunks per worker, at most 500
+        points).
     progress : bool
         Show a progress bar with rate and ETA on stderr.
 
@@ -958,7 +959,7 @@ def run_sweep(
             if executor is None:
                 executor = stack.enter_context(open_executor(workers, scheduler))
             hint = _workers_hint(executor, workers)
-            size = chunk_size or max(1, min(500, math.ceil(len(todo) / (8 * hint))))
+            size = chunk_size or max(1, min(500, math.ceil(len(todo) / (32 * hint))))
             chunks = iter([todo[k : k + size] for k in range(0, len(todo), size)])
             pending: set[concurrent.futures.Future[list[dict[str, Any]]]] = set()
             try:
