@@ -13,7 +13,10 @@ Measured, all on the same points:
 1. ``bare_flights_per_s``: the flight function called in a plain loop in this process.
 2. ``inprocess_flights_per_s``: the same points through :func:`hovertop.sweep.run_sweep` on the
    in-process executor (``workers=1``): rows, Parquet chunks, bookkeeping. ``overhead_per_task_s``
-   = (sweep time - bare time) / flights: what the sweep machinery adds to each flight.
+   = (sweep CPU time - bare CPU time) / flights, CPU time of this process (``time.process_time``,
+   so that other programs on a shared machine do not count): what the sweep machinery adds to
+   each flight. ``overhead_per_task_wall_s`` is the same in wall-clock time (it adds the fsync
+   of each chunk file and any contention).
 3. ``flights_per_s_1`` and ``flights_per_s_2``: ``run_sweep`` on a ``ProcessPoolExecutor`` with
    one and two processes (started and warmed before the clock starts); ``scaling_2_workers``
    = their ratio (target >= 1.8 on two free cores). ``process_overhead_per_task_s`` = (one-process
@@ -125,18 +128,23 @@ def run(n: int, t_flight: float, chunk: int | None) -> dict[str, Any]:
     points = spec.points()
     size = chunk or max(1, n // 16)
     _warm()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for p in points:
         FLIGHT(p)
-    bare = time.perf_counter() - start
+    bare, bare_cpu = time.perf_counter() - start, time.process_time() - cpu
     doc: dict[str, Any] = {"flight": FLIGHT_NAME, "t_flight_sqrt_R_over_g": t_flight}
     doc |= {"flights": n, "chunk_size": size, "bare_flights_per_s": n / bare}
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         _timed_sweep(_spec(2, 1.0), root / "warm", None, 1, workers=1)  # imports, first write
+        cpu = time.process_time()
         inproc = _timed_sweep(spec, root / "inprocess", None, size, workers=1)
+        inproc_cpu = time.process_time() - cpu
         doc["inprocess_flights_per_s"] = n / inproc
-        doc["overhead_per_task_s"] = (inproc - bare) / n
+        # CPU time of this process: what other programs on a shared machine take is left out
+        doc["overhead_per_task_s"] = (inproc_cpu - bare_cpu) / n
+        doc["overhead_per_task_wall_s"] = (inproc - bare) / n
+        doc["bare_cpu_s_per_flight"] = bare_cpu / n
         walls = {}
         for k in (1, 2):
             with concurrent.futures.ProcessPoolExecutor(max_workers=k) as pool:
