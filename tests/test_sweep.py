@@ -137,6 +137,8 @@ def test_kill_and_resume(tmp_path: Path) -> None:
     n_chunks = math.ceil(num / 4)
     assert 3 <= len(survivors) < n_chunks, "the sweep must be killed mid-run"
     n_survived = read_results(out).num_rows
+    stale = out / ".part-000000999.parquet.tmp-12345"  # what a kill during a write leaves
+    stale.write_bytes(b"half a file")
 
     result = run_sweep(spec, out, workers=1, chunk_size=7)  # another chunking: still no overlap
     assert result.n_done_before == n_survived
@@ -145,6 +147,7 @@ def test_kill_and_resume(tmp_path: Path) -> None:
     for name, stamp in survivors.items():  # the first run's files are kept, not rewritten
         path = out / name
         assert (path.stat().st_ino, path.stat().st_mtime_ns) == stamp
+    assert not stale.exists()
     assert not list(out.glob(".*tmp*"))
 
     rows = read_results(out).to_pylist()

@@ -18,9 +18,9 @@ A sweep is described by a TOML file (the *spec*)::
 Each parameter is a flag of the command's command line without the dashes, with underscores
 for hyphens (``--top-radius`` is ``top_radius``, ``--mass-kg`` is ``mass_kg``; design's FILE is
 ``file``), in the units that flag takes. For ``design``, a dotted name sets a key of the design
-file (``"top.mass_g"``, ``"base.magnet.0.radius_m"``: arrays of tables by index from 0). The points are the grid's product times the sample
-(grid outer, sample inner), plus the fixed values; ``point_id`` numbers them in that order, so
-the same spec always gives the same ids.
+file (``"top.mass_g"``, ``"base.magnet.0.radius_m"``: arrays of tables by index from 0). The
+points are the grid's product times the sample (grid outer, sample inner), plus the fixed
+values; ``point_id`` numbers them in that order, so the same spec always gives the same ids.
 
 Each point is evaluated by the code the command line runs (the command's own parser and
 function, with ``--json``), in a worker of a :class:`concurrent.futures.Executor`. Its results
@@ -956,15 +956,17 @@ def run_sweep(
         )
         with contextlib.ExitStack() as stack:
             stack.enter_context(bar)
+            serial = executor is None and workers == 1 and scheduler is None
             if executor is None:
                 executor = stack.enter_context(open_executor(workers, scheduler))
             hint = _workers_hint(executor, workers)
+            limit = 1 if serial else 4 * hint  # in this process: write each chunk at once
             size = chunk_size or max(1, min(500, math.ceil(len(todo) / (32 * hint))))
             chunks = iter([todo[k : k + size] for k in range(0, len(todo), size)])
             pending: set[concurrent.futures.Future[list[dict[str, Any]]]] = set()
             try:
                 while True:
-                    while len(pending) < 4 * hint:
+                    while len(pending) < limit:
                         chunk = next(chunks, None)
                         if chunk is None:
                             break
