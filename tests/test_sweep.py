@@ -376,3 +376,23 @@ def test_design_sweep_over_top_mass(tmp_path: Path) -> None:
     assert [r["top_mass_g"] for r in rows] == [19.5, 20.0]
     # the example's comment: a 20 g top hovers at h = 0.55 R = 27.5 mm of the R = 5 cm loop
     assert rows[1]["hover_height_m"] == pytest.approx(0.0275, rel=1e-3)
+
+
+def test_simulate_sweep_row(tmp_path: Path) -> None:
+    spec = parse_spec(
+        {
+            "sweep": {
+                "command": "simulate",
+                "fixed": {"top_radius": 0.25, "height": 0.55, "t_end": 4.0},
+                "grid": {"spin": {"values": [12.0]}},
+            }
+        }
+    )
+    run_sweep(spec, tmp_path / "s", workers=1)
+    (row,) = read_results(tmp_path / "s").to_pylist()
+    assert row["status"] == "ok"
+    assert row["simulate_status"] == "completed"  # the flight's own status, renamed
+    assert row["t_survived_sqrt_R_over_g"] == 4.0  # the names main() adds are there too
+    # energy is conserved by the symplectic fast path: bounded drift, far below 1e-8
+    assert row["energy_drift"] < 1e-8
+    assert json.loads(row["linear_modes"])[0]["label"]  # lists of objects: JSON text

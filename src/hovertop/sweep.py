@@ -70,6 +70,7 @@ __all__ = [
     "Sample",
     "SweepResult",
     "SweepSpec",
+    "cli_point",
     "design_point",
     "load_spec",
     "parse_spec",
@@ -106,7 +107,7 @@ def window_point(params: dict[str, Value]) -> dict[str, Any]:
     The edges are those of the first spin window, in the command's ``unit`` (sqrt(g/R) in the
     loop mode, rad/s in the SI mode); null where no spin is stable.
     """
-    doc = _cli_json("window", params)
+    doc = cli_point("window", params)
     windows = doc.get("windows") or []
     first = windows[0] if windows else [None, None]
     return {"window_low": first[0], "window_high": first[1], "n_windows": len(windows)} | doc
@@ -114,7 +115,7 @@ def window_point(params: dict[str, Value]) -> dict[str, Any]:
 
 def simulate_point(params: dict[str, Value]) -> dict[str, Any]:
     """``hovertop simulate --json`` at one point (the flight's status: ``simulate_status``)."""
-    return _cli_json("simulate", params)
+    return cli_point("simulate", params)
 
 
 def design_point(params: dict[str, Value]) -> dict[str, Any]:
@@ -126,7 +127,7 @@ def design_point(params: dict[str, Value]) -> dict[str, Any]:
     """
     overrides = {k: v for k, v in params.items() if "." in k}
     if not overrides:
-        return _cli_json("design", params)
+        return cli_point("design", params)
     import tempfile
 
     source = Path(str(params.get("file")))
@@ -134,7 +135,7 @@ def design_point(params: dict[str, Value]) -> dict[str, Any]:
         changed = Path(tmp) / source.name
         changed.write_text(_design_text(source, overrides))
         rest = {k: v for k, v in params.items() if k not in overrides} | {"file": str(changed)}
-        return _cli_json("design", rest)
+        return cli_point("design", rest)
 
 
 def _design_text(source: Path, overrides: Mapping[str, Value]) -> str:
@@ -204,8 +205,9 @@ def _toml_value(value: Any) -> str:
     raise InvalidParameterError(f"a design value must be TOML data; got {value!r}.")
 
 
-#: The sweepable commands: name -> point function. One more command is one more line here
-#: (a module-level function ``point(params) -> dict``; see :func:`window_point`).
+#: The sweepable commands: name -> point function. One more command is one more line here:
+#: a module-level function ``point(params) -> dict`` (see :func:`window_point`), or for a CLI
+#: command whose JSON is used as it is, ``"name": functools.partial(cli_point, "name")``.
 SWEEP_COMMANDS: dict[str, PointFunction] = {
     "window": window_point,
     "design": design_point,
@@ -273,11 +275,13 @@ def _argv(command: str, params: Mapping[str, Value]) -> list[str]:
     return argv + positional + ["--json"]
 
 
-def _cli_json(command: str, params: Mapping[str, Value]) -> dict[str, Any]:
+def cli_point(command: str, params: Mapping[str, Value]) -> dict[str, Any]:
     """Run ``hovertop COMMAND --json`` with ``params`` as flags; its JSON, or raise.
 
     The command's own parser checks the values and its own function computes the point (what
-    :func:`hovertop.cli.main` runs), in this process; stdout and stderr are captured.
+    :func:`hovertop.cli.main` runs), in this process; stdout and stderr are captured. A CLI
+    command whose JSON needs nothing added sweeps with
+    ``SWEEP_COMMANDS["name"] = functools.partial(cli_point, "name")``.
     """
     argv = _argv(command, params)
     try:
@@ -299,6 +303,11 @@ def _cli_json(command: str, params: Mapping[str, Value]) -> dict[str, Any]:
     doc = json.loads(text) if text.strip() else {}
     if not isinstance(doc, dict):
         doc = {"output": doc}
+    from hovertop import cli
+
+    aliases = getattr(cli, "_JSON_ALIASES", {}).get(command)
+    if aliases:  # the unit-suffixed names that main() adds to the printed JSON
+        doc = cli._with_aliases(doc, aliases)
     if status != 0:
         message = doc.pop("error", None) or f"{command} exited with status {status}"
         raise _PointFailedError(str(message), doc)
