@@ -396,3 +396,26 @@ def test_simulate_sweep_row(tmp_path: Path) -> None:
     # energy is conserved by the symplectic fast path: bounded drift, far below 1e-8
     assert row["energy_drift"] < 1e-8
     assert json.loads(row["linear_modes"])[0]["label"]  # lists of objects: JSON text
+
+
+def test_window_si_mode_negative_values_and_warnings(tmp_path: Path) -> None:
+    # Simon, Heflinger & Ridgway's Levitron (Am. J. Phys. 65, 286 (1997)): their linear theory
+    # gives a lower spin limit of 98 rad/s, quoted to 1 rad/s (tolerance: half of that)
+    levitron = {"moment_Am2": 0.65, "I1_kgm2": 1.32e-6, "I3_kgm2": 2.20e-6, "field_T": 0.0136}
+    levitron |= {"gradient_T_per_m": -0.322, "K_T_per_m2": 1.12}  # a negative flag value
+    spec = parse_spec(
+        {
+            "sweep": {
+                "command": "window",
+                "fixed": levitron,
+                "grid": {"mass_kg": {"values": [0.02135, 0.03]}},
+            }
+        }
+    )
+    run_sweep(spec, tmp_path / "si", workers=1)
+    right, heavy = read_results(tmp_path / "si").to_pylist()
+    assert right["status"] == "ok"
+    assert right["unit"] == "rad/s"
+    assert right["window_low"] == pytest.approx(98.0, abs=0.5)
+    assert right["warnings"] is None
+    assert "does not hover" in heavy["warnings"]  # 30 g is too heavy: the command's warning

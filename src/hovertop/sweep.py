@@ -271,7 +271,7 @@ def _argv(command: str, params: Mapping[str, Value]) -> list[str]:
             if value is True:
                 argv.append(action.option_strings[-1])
         else:
-            argv += [action.option_strings[-1], text]
+            argv.append(f"{action.option_strings[-1]}={text}")  # also for "-0.3"
     return argv + positional + ["--json"]
 
 
@@ -303,6 +303,10 @@ def cli_point(command: str, params: Mapping[str, Value]) -> dict[str, Any]:
     doc = json.loads(text) if text.strip() else {}
     if not isinstance(doc, dict):
         doc = {"output": doc}
+    lines = err.getvalue().splitlines()  # the command's warnings: "hovertop X: warning: ..."
+    said = [line.split("warning:", 1)[1].strip() for line in lines if "warning:" in line]
+    if said:
+        doc["warnings"] = "; ".join(said)
     from hovertop import cli
 
     aliases = getattr(cli, "_JSON_ALIASES", {}).get(command)
@@ -591,8 +595,11 @@ def parse_spec(doc: Mapping[str, Any]) -> SweepSpec:
     spec = SweepSpec(command, tuple(fixed), tuple(grid), sample)
     if command == "design":
         _check_design(spec)
-    if spec.n_points > 10**8:
-        raise _spec_error(f"at most 10^8 points; this spec has {spec.n_points}.")
+    if spec.n_points > 10**7:
+        raise _spec_error(
+            f"at most 10^7 points (split a larger sweep into several specs); this spec has "
+            f"{spec.n_points}."
+        )
     return spec
 
 
