@@ -992,11 +992,17 @@ def run_sweep(
                     finished, pending = concurrent.futures.wait(
                         pending, return_when=concurrent.futures.FIRST_COMPLETED
                     )
+                    failure = None
                     for future in finished:
+                        if future.exception() is not None:  # the executor's, not a point's
+                            failure = failure or future.exception()
+                            continue
                         rows = future.result()
                         errors += _write_part(folder, rows, spec.parameters)
                         computed += len(rows)
                         bar.update(len(rows))
+                    if failure is not None:  # the finished chunks are kept: a rerun resumes
+                        raise failure
             finally:
                 for future in pending:
                     future.cancel()
