@@ -26,7 +26,11 @@ Measured, all on the same points:
 
 Chunks: ``--chunk-size`` flights per task and per Parquet file (default flights / 16). BLAS
 and numba threads are set to 1 (each worker uses one core). The ``capture_study_10k_s`` estimate
-is 10^4 / ``flights_per_s_2``: the time of a 10^4-flight study of this flight on two workers.
+is 10^4 / ``flights_per_s_2``: the time of a 10^4-flight study of this flight on two workers;
+``capture_study_10k_cpu_s`` its CPU time (flight and sweep machinery), which does not depend on
+what else the machine runs. ``load_average_1min`` is recorded: on a machine busy with other
+work, the second worker finds no free core and ``scaling_2_workers`` says nothing about the
+sweep.
 
 Run ``python benchmarks/bench_sweep.py`` (text), ``--json`` (one JSON object) or ``--quick``
 (a smoke run of 32 short flights, 10-30 s, mostly starting the cluster; the first run of the
@@ -171,6 +175,11 @@ def run(n: int, t_flight: float, chunk: int | None) -> dict[str, Any]:
     doc["scaling_target"] = 1.8
     doc["meets_scaling_target"] = doc["scaling_2_workers"] >= 1.8
     doc["capture_study_10k_s"] = 1e4 / doc["flights_per_s_2"]
+    # CPU seconds of a 10^4-flight study (flight + sweep machinery), whatever else the machine
+    # runs: on two free cores its wall time is about half of this
+    doc["capture_study_10k_cpu_s"] = 1e4 * (
+        doc["bare_cpu_s_per_flight"] + doc["overhead_per_task_s"]
+    )
     doc["usable_cores"] = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
     doc["load_average_1min"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     import dask
