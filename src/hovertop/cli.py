@@ -714,6 +714,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"--tilt-deg must be in (-90, 90) (deg); got {tilt!r}.")
     perturb = _parse_perturb(args.perturb)
     _require_rigid_body(args)
+    _check_animate(args)
     loop, height, top = _loop_hover(args)
     system = System(loop, top, tilt)
     note = ""
@@ -881,6 +882,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     doc = finite(doc)
     if args.out:
         doc["files"] = _write_flight(args.out, traj, doc)
+    if getattr(args, "animate", None):
+        doc["animation_file"] = _write_animate(args.animate, traj, top, doc)
     if args.json:
         print(json.dumps(doc, indent=2, allow_nan=False))
         return 1 if failed else 0
@@ -949,6 +952,56 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             )
     if args.out:
         print(f"  wrote {', '.join(doc['files'])} to {args.out}")
+    if doc.get("animation_file"):
+        print(f"  wrote the animation {doc['animation_file']}")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# hovertop simulate --animate, hovertop explore (the logic is in animation.py and explore.py)
+# --------------------------------------------------------------------------------------------
+
+
+def _check_animate(args: argparse.Namespace) -> None:
+    """--animate FILE: a known suffix, an existing folder, ffmpeg for .mp4 (before flying)."""
+    if getattr(args, "animate", None):
+        from hovertop.animation import check_animation_path
+
+        check_animation_path(args.animate)
+
+
+def _write_animate(path: str, traj: Any, top: Any, doc: dict[str, Any]) -> str:
+    """The flight as an offline 3-D HTML view, a GIF or an MP4 (by the suffix of ``path``)."""
+    from hovertop.animation import flight_view, write_animation
+
+    view = flight_view(
+        traj,
+        top_radius=math.sqrt(2.0 * top.I3 / top.mass),  # the disk with the top's I3/m
+        title=(
+            f"flight above the current loop: h = {doc['height']:g} R, spin {doc['spin']:g} "
+            f"sqrt(g/R), base tilt {doc['tilt_deg']:g} deg: {traj.status}"
+        ),
+    )
+    return str(write_animation(view, path))
+
+
+def _port(text: str) -> int:
+    """--port: an integer in [0, 65535] (0: a free port)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer in [0, 65535] (TCP port; 0 picks a free one); got {_typed(text)}"
+        )
+    return value
+
+
+def _cmd_explore(args: argparse.Namespace) -> int:
+    from hovertop.explore import serve
+
+    serve(args.design, port=args.port, open_browser=not args.no_browser)
     return 0
 
 
@@ -1774,8 +1827,34 @@ def build_parser() -> argparse.ArgumentParser:
         "default %(default)s",
     )
     sim.add_argument("--out", metavar="DIR", help="write trajectory.csv, summary.json, flight.png")
+    sim.add_argument(
+        "--animate",
+        metavar="FILE",
+        help="also write the flight as FILE.html (offline 3-D view: play, scrub, speed, time "
+        "series), FILE.gif or FILE.mp4 (needs ffmpeg)",
+    )
     sim.add_argument("--json", action="store_true", help="print JSON instead of text")
     sim.set_defaults(func=_cmd_simulate)
+
+    ex = sub.add_parser(
+        "explore",
+        help="interactive explorer in the browser: sliders, Figs. 2-5 live, flights",
+        description=(
+            "A local web app (Bokeh server, bound to 127.0.0.1) that recomputes the spin "
+            "window, the stability region (Figs. 4-5) and the mode frequencies (Figs. 2-3) as "
+            "you drag sliders, with a 'fly' button for a flight on the fast path. With "
+            "DESIGN.toml (see `hovertop design`) it adds the design's view in SI units. Stop "
+            "it with Ctrl+C."
+        ),
+    )
+    ex.add_argument("design", nargs="?", metavar="DESIGN.toml", help="a design file (optional)")
+    ex.add_argument(
+        "--port", type=_port, default=5006, help="TCP port (0: a free one); default %(default)s"
+    )
+    ex.add_argument(
+        "--no-browser", action="store_true", help="print the URL but do not open a browser"
+    )
+    ex.set_defaults(func=_cmd_explore)
 
     tl = sub.add_parser(
         "tilt",
