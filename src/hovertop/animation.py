@@ -196,6 +196,14 @@ def _magnified_note(magnify: float) -> str:
 # --------------------------------------------------------------------------------------------
 
 
+#: Plotly.animate rejects its promise with ``undefined`` when a newer animation (pause, a
+#: slider step) interrupts it: expected here, so it is not reported as an uncaught error.
+_QUIET_INTERRUPTED_ANIMATION = (
+    "window.addEventListener('unhandledrejection', function (e) {"
+    " if (e.reason === undefined) { e.preventDefault(); } });"
+)
+
+
 def animation_html(
     view: FlightView, *, frames: int = 200, magnify: float = 1.0, trail: int = 60
 ) -> str:
@@ -393,7 +401,11 @@ def animation_html(
     )
     fig.update_xaxes(title_text=f"t ({view.time_unit})", row=3, col=2)
     html: str = fig.to_html(
-        include_plotlyjs=True, full_html=True, auto_play=False, div_id="hovertop-flight"
+        include_plotlyjs=True,
+        full_html=True,
+        auto_play=False,
+        div_id="hovertop-flight",
+        post_script=_QUIET_INTERRUPTED_ANIMATION,
     )
     return html
 

@@ -764,6 +764,8 @@ class _Session:
             )
         )
 
+        drawn: dict[str, Any] = {}
+
         def redraw(attr: str, old: Any, new: Any) -> None:
             start = time.perf_counter()
             try:
@@ -772,18 +774,22 @@ class _Session:
                 readout.text = f"<span class='readout-error' style='color:#b00'>{exc}</span>"
                 return
             reg = v.region
-            for k in range(2):
-                src_band[k].data = _band(reg, "heights", "windows", k)
-                src_mband[k].data = _band(reg, "masses", "windows", k)
-            src_branch.data = {
-                "h": reg["heights"],
-                "m": reg["masses"],
-                "min1": reg["min1"],
-                "min2": reg["min2"],
-                "max": reg["max"],
-            }
+            if drawn.get("radius") != v.radius:  # Figs. 4-5 depend on the radius only
+                drawn["radius"] = v.radius
+                for k in range(2):
+                    src_band[k].data = _band(reg, "heights", "windows", k)
+                    src_mband[k].data = _band(reg, "masses", "windows", k)
+                src_branch.data = {
+                    "h": reg["heights"],
+                    "m": reg["masses"],
+                    "min1": reg["min1"],
+                    "min2": reg["min2"],
+                    "max": reg["max"],
+                }
             src_cursor.data = {"h": [v.height], "m": [v.mass], "spin": [v.spin]}
-            src_curve.data = {"spin": v.curve_spin, "y": _asinh(v.curve_omega)}
+            if drawn.get("curve") != (v.height, v.radius):  # Eq. (17) at h: not the spin
+                drawn["curve"] = (v.height, v.radius)
+                src_curve.data = {"spin": v.curve_spin, "y": _asinh(v.curve_omega)}
             real = [complex(f) for f in v.frequencies if complex(f).imag == 0.0]
             labs = [
                 lab
