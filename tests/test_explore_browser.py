@@ -153,7 +153,9 @@ def _deep_attr(page: Any, selector: str, attr: str) -> str | None:
     return None if value is None else str(value)
 
 
-def _wait_attr_change(page: Any, selector: str, attr: str, old: str | None, timeout_ms: float) -> None:
+def _wait_attr_change(
+    page: Any, selector: str, attr: str, old: str | None, timeout_ms: float
+) -> None:
     page.wait_for_function(
         f"([sel, old]) => {{ const e = ({_DEEP})(sel)[0]; "
         f"return e && e.getAttribute('{attr}') !== old; }}",
@@ -309,7 +311,9 @@ def test_animation_html_from_file_url(browser: Any, tmp_path: Path) -> None:
         "return d._fullData.filter(t => t.type === 'scatter' && t.x.length === 2)"
         ".map(t => t.x[0]); }"
     )
-    assert len(cursor_t) == 3 and len(set(cursor_t)) == 1 and cursor_t[0] > 0
+    assert len(cursor_t) == 3  # one cursor per time series
+    assert len(set(cursor_t)) == 1  # all at the same time
+    assert cursor_t[0] > 0  # which moved on from t = 0
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "animation.png"))
     assert not problems, problems

@@ -380,7 +380,7 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
     HovertopError
         Where the tuned top does not hover (the message says why and what to change).
     """
-    from hovertop.design import _hover
+    from hovertop.design import _below_trap_masked, _hover
 
     start = time.perf_counter()
     tuned = tuned_design(design, knobs or DesignKnobs())
@@ -398,7 +398,7 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
         "windows_rpm": reg.windows * rpm,
         "min1_rpm": reg.branches.min1 * rpm,
         "min2_rpm": reg.branches.min2 * rpm,
-        "max_rpm": reg.branches.max * rpm,
+        "max_rpm": _below_trap_masked(reg.branches.max, reg.windows) * rpm,
     }
     grid = _grid_mass_window(reg.masses, reg.windows)
     curve = spin_of_frequency(secular_coefficients(t, source.axial_field(h0)), _OMEGA_GRID)
@@ -509,7 +509,8 @@ def _asinh(omega: Any, width: float = _OMEGA_WIDTH) -> Any:
 
 def _omega_axis(fig: Any, width: float, ticks: tuple[float, ...]) -> None:
     """Ticks of an asinh(omega/width) axis written as omega (a formatter, not physics)."""
-    from bokeh.models import CustomJSTickFormatter, FixedTicker
+    from bokeh.models.formatters import CustomJSTickFormatter
+    from bokeh.models.tickers import FixedTicker
 
     fig.yaxis.ticker = FixedTicker(ticks=[float(_asinh(v, width)) for v in ticks])
     fig.yaxis.formatter = CustomJSTickFormatter(
@@ -569,7 +570,7 @@ class _Session:
         self.pool.submit(run)
 
     def flight_panel(self, title: str) -> tuple[Any, Any, Any]:
-        from bokeh.models import Button, Div
+        from bokeh.models.widgets import Button, Div
 
         button = Button(label="fly", button_type="success", name=f"fly-{title}", width=120)
         status = Div(
@@ -621,15 +622,11 @@ class _Session:
 
     def paper_tab(self) -> Any:
         from bokeh.layouts import column, row
-        from bokeh.models import (
-            BoxAnnotation,
-            ColumnDataSource,
-            Div,
-            LabelSet,
-            Slider,
-            Span,
-            TabPanel,
-        )
+        from bokeh.models.annotations import BoxAnnotation, LabelSet, Span
+        from bokeh.models.layouts import TabPanel
+        from bokeh.models.ranges import Range1d
+        from bokeh.models.sources import ColumnDataSource
+        from bokeh.models.widgets import Div, Slider
         from bokeh.plotting import figure
 
         h_slider = Slider(
@@ -687,7 +684,7 @@ class _Session:
             height=330,
             x_axis_label="hover height h (R)",
             y_axis_label="spin Ω_s (sqrt(g/R))",
-            y_range=(0, 40),
+            y_range=Range1d(start=0, end=40),
             tools=tools,
             name="fig4",
         )
@@ -697,7 +694,7 @@ class _Session:
             height=330,
             x_axis_label="mass m (m0)",
             y_axis_label="spin Ω_s (sqrt(g/R))",
-            y_range=(0, 40),
+            y_range=Range1d(start=0, end=40),
             tools=tools,
             name="fig5",
         )
@@ -735,8 +732,8 @@ class _Session:
             height=330,
             x_axis_label="spin Ω_s (sqrt(g/R))",
             y_axis_label="mode frequency ω (sqrt(g/R))",
-            x_range=(0, 30),
-            y_range=(float(_asinh(-3.0)), float(_asinh(80.0))),
+            x_range=Range1d(start=0, end=30),
+            y_range=Range1d(start=float(_asinh(-3.0)), end=float(_asinh(80.0))),
             tools=tools,
             name="fig2",
         )
@@ -921,7 +918,11 @@ class _Session:
 
     def design_tab(self, design: Design) -> Any:
         from bokeh.layouts import column, row
-        from bokeh.models import BoxAnnotation, ColumnDataSource, Div, Slider, Span, TabPanel
+        from bokeh.models.annotations import BoxAnnotation, Span
+        from bokeh.models.layouts import TabPanel
+        from bokeh.models.ranges import Range1d
+        from bokeh.models.sources import ColumnDataSource
+        from bokeh.models.widgets import Div, Slider
         from bokeh.plotting import figure
 
         first = design_view(design)
@@ -1010,7 +1011,7 @@ class _Session:
             height=330,
             x_axis_label="hover height (mm)",
             y_axis_label="spin (rpm)",
-            y_range=(0, y_top),
+            y_range=Range1d(start=0, end=y_top),
             tools=tools,
             name="d-fig-height",
         )
@@ -1020,7 +1021,7 @@ class _Session:
             height=330,
             x_axis_label="top mass (g)",
             y_axis_label="spin (rpm)",
-            y_range=(0, y_top),
+            y_range=Range1d(start=0, end=y_top),
             tools=tools,
             name="d-fig-mass",
         )
@@ -1047,15 +1048,15 @@ class _Session:
             height=330,
             x_axis_label="spin (rpm)",
             y_axis_label="mode frequency (Hz)",
-            x_range=(0, 1.5 * w_hi),
-            y_range=(
-                float(_asinh(-6 * width_Hz, width_Hz)),
-                float(_asinh(160 * width_Hz, width_Hz)),
+            x_range=Range1d(start=0, end=1.5 * w_hi),
+            y_range=Range1d(
+                start=float(_asinh(-6 * width_Hz, width_Hz)),
+                end=float(_asinh(160 * width_Hz, width_Hz)),
             ),
             tools=tools,
             name="d-fig-modes",
         )
-        decade = 10.0 ** math.floor(math.log10(width_Hz))
+        decade = 10.0 ** math.ceil(math.log10(width_Hz))
         _omega_axis(
             figf,
             width_Hz,
@@ -1233,7 +1234,7 @@ def make_document(
     """The Bokeh application function: builds one session's page."""
 
     def build(doc: Any) -> None:
-        from bokeh.models import Tabs
+        from bokeh.models.layouts import Tabs
 
         session = _Session(doc, design, flights, pool)
         tabs = [session.paper_tab()]
@@ -1276,19 +1277,20 @@ def serve(
     say : callable, optional
         Where the URL is reported (default: print to stdout).
     """
+    report = say or (lambda m: print(m, flush=True))
+    p = int(require_in_range("--port", port, 0, 65535, "TCP port"))
+    design = None
+    if design_path is not None:
+        design = load_design(design_path)
+        design_view(design)  # one clear error now if the design does not hover
+
     from bokeh.application import Application
     from bokeh.application.handlers.function import FunctionHandler
     from bokeh.server.server import Server
     from tornado.web import StaticFileHandler
 
-    report = say or (lambda m: print(m, flush=True))
-    p = int(require_in_range("--port", port, 0, 65535, "TCP port"))
     if p == 0:
         p = free_port()
-    design = None
-    if design_path is not None:
-        design = load_design(design_path)
-        design_view(design)  # one clear error now if the design does not hover
     flights = Path(tempfile.mkdtemp(prefix="hovertop-flights-"))
     pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="hovertop-explore")
     app = Application(FunctionHandler(make_document(design, flights, pool)))
