@@ -418,11 +418,9 @@ def animation_html(
 def _write_video(
     view: FlightView, path: Path, *, frames: int, magnify: float, fps: int, trail: int
 ) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib import animation
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     suffix = path.suffix.lower()
     idx = _frame_indices(view.t.size, frames)
@@ -431,7 +429,8 @@ def _write_video(
     a, L = view.top_radius, view.length_unit
     from matplotlib.ticker import MaxNLocator
 
-    fig = plt.figure(figsize=(8.0, 4.5), dpi=72)
+    fig = Figure(figsize=(8.0, 4.5), dpi=72)  # no pyplot: the user's backend is left alone
+    FigureCanvasAgg(fig)
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     phi = np.linspace(0.0, 2 * np.pi, _RING_POINTS + 1)
     for r, z in view.base_rings:
@@ -479,13 +478,10 @@ def _write_video(
     writer: Any = (
         animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)
     )
-    try:  # one draw per frame (FuncAnimation.save draws each frame up to three times)
-        with writer.saving(fig, str(path), dpi=fig.dpi):
-            for i in range(idx.size):
-                draw(i)
-                writer.grab_frame()
-    finally:
-        plt.close(fig)
+    with writer.saving(fig, str(path), dpi=fig.dpi):  # one draw per frame
+        for i in range(idx.size):
+            draw(i)
+            writer.grab_frame()
 
 
 def check_animation_path(path: str | Path) -> Path:
