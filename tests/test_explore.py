@@ -228,3 +228,48 @@ def test_design_tab_unchanged_by_replace(ring: Design) -> None:
     """Knobs at their defaults leave the design as it is (dataclasses.replace round trip)."""
     same = tuned_design(ring, DesignKnobs())
     assert dataclasses.replace(same, top=ring.top) == ring
+
+
+@pytest.mark.parametrize("name", ["ferrite_ring", "levitron_simon", "hall_probe_profile"])
+def test_quick_hover_is_the_design_reports_hover(name: str) -> None:
+    """The explorer's vectorised force balance finds the design report's (brentq) hover."""
+    from hovertop.design import _hover
+    from hovertop.explore import _quick_hover
+
+    design = load_design(EXAMPLES / f"{name}.toml")
+    ref = _hover(design, design.base, design.top)
+    got = _quick_hover(design)
+    # both refine the same bracket of Eq. (8) to 1e-14 R; heights are ~1 R
+    assert got["height"] == pytest.approx(ref["height"], rel=1e-12, abs=0.0)
+    assert len(got["windows_rad_s"]) == len(ref["windows_rad_s"])
+    for (lo, hi), (rlo, rhi) in zip(got["windows_rad_s"], ref["windows_rad_s"], strict=True):
+        # the window edges are smooth in h: 1e-12 in h gives ~1e-11 in the edges
+        assert lo == pytest.approx(rlo, rel=1e-10)
+        assert hi == pytest.approx(rhi, rel=1e-10)
+
+
+def test_the_pages_callbacks_follow_the_sliders(ring: Design) -> None:
+    """The Bokeh document in-process: a slider change reruns the API and updates the readout."""
+    import re
+    from concurrent.futures import ThreadPoolExecutor
+
+    from bokeh.document import Document
+
+    from hovertop.explore import make_document
+
+    doc = Document()
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        make_document(ring, Path("."), pool)(doc)
+        height = doc.get_model_by_name("height")
+        height.value = 0.6
+        text = doc.get_model_by_name("readout").text
+        lower = float(re.search(r"data-lower='([^']+)'", text).group(1))  # type: ignore[union-attr]
+        assert lower == paper_view(0.6, 0.25, 12.0).windows[0][0]  # the same call: to the bit
+        mag = doc.get_model_by_name("d-mag")
+        mag.value = 1.03
+        text = doc.get_model_by_name("d-readout").text
+        mm = float(re.search(r"data-mm='([^']+)'", text).group(1))  # type: ignore[union-attr]
+        want = design_view(ring, DesignKnobs(magnetisation_factor=1.03)).hover_height_mm
+        assert mm == want
+        mag.value = 0.5  # far too weak: the page says so instead of failing
+        assert "does not hover" in doc.get_model_by_name("d-readout").text

@@ -43,7 +43,7 @@ import numpy as np
 
 from hovertop._validation import FloatArray, require_in_range
 from hovertop.design import Design, load_design
-from hovertop.equilibrium import equilibrium_mass, lift
+from hovertop.equilibrium import equilibrium_mass, heights_of, lift
 from hovertop.errors import HovertopError, InvalidParameterError
 from hovertop.fields.base import AxisymmetricSource
 from hovertop.fields.loop import CurrentLoop
@@ -360,16 +360,90 @@ class DesignView:
 
 def _trap_heights(source: AxisymmetricSource, shape: FixedInertia, h0: float) -> FloatArray:
     """Heights (R) around the stable run of the region that holds (or is nearest) ``h0``."""
-    grid = np.linspace(0.4 * h0, 2.0 * h0, 1200)
+    lo, hi = heights_of(source)  # a measured profile has its own range
+    grid = np.linspace(max(0.4 * h0, lo), min(2.0 * h0, hi), 1200)
     stable = stability_region(source, shape, grid).stable
     if not np.any(stable):
-        return np.linspace(0.8 * h0, 1.2 * h0, 500)
+        return np.linspace(max(0.8 * h0, lo), min(1.2 * h0, hi), 500)
     idx = np.nonzero(stable)[0]
     runs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
     run = min(runs, key=lambda r: min(abs(grid[r[0]] - h0), abs(grid[r[-1]] - h0)))
-    lo, hi = grid[max(run[0] - 1, 0)], grid[min(run[-1] + 1, grid.size - 1)]
-    margin = 0.1 * (hi - lo)
-    return np.linspace(max(lo - margin, 1e-6), hi + margin, 500)
+    a, b = grid[max(run[0] - 1, 0)], grid[min(run[-1] + 1, grid.size - 1)]
+    margin = 0.1 * (b - a)
+    return np.linspace(max(a - margin, lo), min(b + margin, hi), 500)
+
+
+#: Grid of the force-balance scan (as hovertop.equilibrium's) and the root tolerance, R.
+_HOVER_SCAN_POINTS = 4001
+_HOVER_XTOL = 1e-14
+
+
+def _hover_roots(source: Any, mass: float, moment: float) -> FloatArray:
+    """Heights (R) where mu H'(h) = m g (Eq. 8), all refined at once (vectorised Illinois).
+
+    The same scan as :func:`hovertop.equilibrium.equilibrium_heights` (4001 heights over the
+    source's range, one root per sign change, kinks of |H| dropped), but every bracket is
+    refined together, one vectorised lift per step, instead of by scalar brentq calls: the
+    difference between ~60 field evaluations and ~10 for a slider move.
+    """
+    lo, hi = heights_of(source)
+    grid = np.linspace(lo, hi, _HOVER_SCAN_POINTS)
+    r = lift(source, grid, moment) - mass
+    field = np.sign(source.axial_derivatives(grid, 0)[0])
+    # a sign change of the lift where the field itself changes sign is a kink of |H|, not a
+    # balance (equilibrium_heights drops those after refining them)
+    idx = np.nonzero((np.sign(r[:-1]) * np.sign(r[1:]) < 0) & (field[:-1] == field[1:]))[0]
+    exact = grid[:-1][r[:-1] == 0.0]
+    a, b, fa, fb = grid[idx], grid[idx + 1], r[idx], r[idx + 1]
+    for _ in range(60):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = b - fb * (b - a) / (fb - fa)
+        c = np.where(np.isfinite(c), c, 0.5 * (a + b))
+        step = np.abs(c - b)
+        fc = lift(source, c, moment) - mass
+        swap = np.sign(fc) != np.sign(fb)
+        a, fa = np.where(swap, b, a), np.where(swap, fb, 0.5 * fa)  # Illinois: halve the end kept
+        b, fb = c, fc
+        if np.all((step <= _HOVER_XTOL) | (np.abs(b - a) <= _HOVER_XTOL) | (fb == 0.0)):
+            break
+    roots = np.sort(np.concatenate([exact, b]))
+    if roots.size:  # a sign change at a kink of |H| (the field passing zero) is no balance
+        keep = np.abs(lift(source, roots, moment) - mass) <= 1e-9 * max(1.0, mass)
+        roots = roots[keep]
+    return roots
+
+
+def _quick_hover(design: Design) -> dict[str, Any]:
+    """The hover of :func:`hovertop.design._hover` (height, windows, scales, source, top),
+    found with :func:`_hover_roots`; where the top does not hover, ``_hover`` itself is called
+    for its explanation (it raises)."""
+    from hovertop.design import _dimensionless_top, _hover, _scales
+
+    s = _scales(design)
+    source = design.base.in_paper_units(s)
+    t = _dimensionless_top(design.top, s)
+    roots = _hover_roots(source, t.mass, t.moment)
+    if roots.size:
+        H, _, d2H = source.axial_derivatives(roots, 2)
+        stable = roots[np.sign(H) * d2H > 0]  # d2|H|/dz2 > 0: vertically stable (Eq. 11)
+    else:
+        stable = roots
+    if not stable.size:
+        return _hover(design, design.base, design.top)  # raises with the reason and remedy
+    h = float(stable[0])  # the lowest stable height with a spin window, else the lowest
+    for candidate in stable:
+        if spin_windows(t, source.axial_field(float(candidate))):
+            h = float(candidate)
+            break
+    w0 = s.omega0
+    windows = spin_windows(t, source.axial_field(h))
+    return {
+        "scales": s,
+        "source": source,
+        "top": t,
+        "height": h,
+        "windows_rad_s": [(w.lower * w0, w.upper * w0) for w in windows],
+    }
 
 
 def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
@@ -380,11 +454,11 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
     HovertopError
         Where the tuned top does not hover (the message says why and what to change).
     """
-    from hovertop.design import _below_trap_masked, _hover
+    from hovertop.design import _below_trap_masked
 
     start = time.perf_counter()
     tuned = tuned_design(design, knobs or DesignKnobs())
-    hover = _hover(tuned, tuned.base, tuned.top)
+    hover = _quick_hover(tuned)
     s: Scales = hover["scales"]
     source, t, h0 = hover["source"], hover["top"], hover["height"]
     shape = FixedInertia(t)
