@@ -27,6 +27,8 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import math
+import shutil
+import signal
 import socket
 import sys
 import tempfile
@@ -1388,9 +1390,16 @@ def serve(
         server.io_loop.add_callback(server.show, "/")
     if ready is not None:
         ready.set()
+    if threading.current_thread() is threading.main_thread():  # `kill` stops it like Ctrl+C
+
+        def interrupt(signum: int, frame: Any) -> None:
+            raise KeyboardInterrupt
+
+        signal.signal(signal.SIGTERM, interrupt)
     try:
         server.io_loop.start()
     except KeyboardInterrupt:
         print("hovertop explore: stopped", file=sys.stderr)
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
+        shutil.rmtree(flights, ignore_errors=True)  # the flights' HTML files
