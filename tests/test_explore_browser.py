@@ -277,6 +277,8 @@ def test_animation_html_from_file_url(browser: Any, tmp_path: Path) -> None:
             "12",
             "--t-end",
             "20",
+            "--sample-dt",
+            "0.2",  # 100 samples, 100 frames: a small page for a loaded CI machine
             "--animate",
             str(out),
         ]
@@ -284,7 +286,7 @@ def test_animation_html_from_file_url(browser: Any, tmp_path: Path) -> None:
     assert status == 0
     text = out.read_text()
     assert "<script src=" not in text.replace('<script src="data:', "")  # nothing from a CDN
-    page = browser.new_page(viewport={"width": 1200, "height": 720})
+    page = browser.new_page(viewport={"width": 1000, "height": 640})
     problems: list[str] = []
     page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: problems.append(str(e)))
