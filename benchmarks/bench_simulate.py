@@ -46,6 +46,7 @@ import numpy.typing as npt  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 import _common  # noqa: E402  (benchmarks/_common.py, beside this script)
+import _compiled_rhs  # noqa: E402  (the strong baseline: numba rhs for DOP853, beside this script)
 from hovertop import CurrentLoop, Top, equilibrium_mass  # noqa: E402
 from hovertop.dynamics import System, energy, initial_state, rhs  # noqa: E402
 from hovertop.fastpath import SCHEMES, default_step, fly, fly_batch  # noqa: E402
@@ -61,13 +62,29 @@ DRIFT_GRID = 0.5
 #: DOP853 tolerances tried, loosest first (atol = rtol * ATOL_FACTOR).
 RTOLS = (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13)
 ATOL_FACTOR = 1e-2
+#: Bracket of the bisection over log10(rtol) for the compiled-rhs DOP853 baseline.
+LOG_RTOL_RANGE = (-13.5, -5.0)
+#: Tolerance of the reference trajectory (DOP853 on the compiled rhs) for the equal-error ratio.
+REFERENCE_RTOL = 1e-13
 #: Batch ensemble: spins inside the window, small random offsets.
 BATCH_SPINS = (7.5, 19.0)
 BATCH_OFFSET = 0.02
 BATCH_VELOCITY = 0.01
 
-DEFAULTS = {"t_compare": 50.0, "t_long": 5000.0, "n_flights": 1000, "t_batch": 100.0}
-QUICK = {"t_compare": 4.0, "t_long": 500.0, "n_flights": 200, "t_batch": 10.0}
+DEFAULTS = {
+    "t_compare": 50.0,
+    "t_long": 5000.0,
+    "n_flights": 1000,
+    "t_batch": 100.0,
+    "bisection_steps": 10,
+}
+QUICK = {
+    "t_compare": 4.0,
+    "t_long": 500.0,
+    "n_flights": 200,
+    "t_batch": 10.0,
+    "bisection_steps": 5,
+}
 
 TARGET_SIM_TIME_PER_WALL_S = 2000.0
 TARGET_SPEEDUP = 100.0
@@ -123,6 +140,160 @@ def scipy_flight(system: System, y0: FloatArray, t_end: float, rtol: float) -> d
     }
 
 
+# --------------------------------------------------------------------------------------------
+# The strong baseline: DOP853 driving a numba-compiled right-hand side (benchmarks/_compiled_rhs)
+# --------------------------------------------------------------------------------------------
+
+
+def compiled_dop853(
+    terms: FloatArray, params: FloatArray, y0: FloatArray, t_end: float, rtol: float
+) -> dict[str, Any]:
+    """DOP853 on the compiled rhs, samples on the drift grid; drift from the compiled energy."""
+    grid = np.arange(0.0, t_end + 0.5 * DRIFT_GRID, DRIFT_GRID)
+    t0 = time.perf_counter()
+    sol = solve_ivp(
+        _compiled_rhs.rhs,
+        (0.0, t_end),
+        y0,
+        method="DOP853",
+        rtol=rtol,
+        atol=rtol * ATOL_FACTOR,
+        t_eval=grid,
+        args=(terms, params),
+    )
+    wall = time.perf_counter() - t0
+    states = np.ascontiguousarray(sol.y.T)
+    return {
+        "rtol": rtol,
+        "atol": rtol * ATOL_FACTOR,
+        "wall_s": wall,
+        "sim_time_per_wall_s": t_end / wall,
+        "energy_drift": relative_drift(_compiled_rhs.energies(states, terms, params)),
+        "nfev": int(sol.nfev),
+        "success": bool(sol.success) and states.shape[0] == grid.size,
+        "_positions": states[:, 0:3],
+    }
+
+
+def bisect_rtol(
+    run: Any, metric: Any, target: float, steps: int
+) -> tuple[dict[str, Any], bool, list[dict[str, Any]]]:
+    """Largest rtol (bisection over log10 rtol in LOG_RTOL_RANGE) whose metric is <= target.
+
+    Returns the record of that rtol, whether the target was reached, and the trace (rtol,
+    metric) of every run. The metric need not be exactly monotone in rtol; the bisection finds
+    one crossing, to 10^(range / 2^steps) in rtol.
+    """
+    lo, hi = LOG_RTOL_RANGE  # 10^lo: tight (small metric); 10^hi: loose
+    trace: list[dict[str, Any]] = []
+
+    def evaluate(log_rtol: float) -> tuple[dict[str, Any], float]:
+        record = run(10.0**log_rtol)
+        value = metric(record) if record["success"] else float("inf")
+        trace.append({"rtol": record["rtol"], "metric": value, "wall_s": record["wall_s"]})
+        return record, value
+
+    loose, value = evaluate(hi)
+    if value <= target:
+        return loose, True, trace
+    best, value = evaluate(lo)
+    if value > target:
+        return best, False, trace
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        record, value = evaluate(mid)
+        if value <= target:
+            lo, best = mid, record
+        else:
+            hi = mid
+    return best, True, trace
+
+
+def strong_baseline(
+    system: System, y0: FloatArray, t_end: float, fast: Any, fast_wall: float, args: Any
+) -> dict[str, Any]:
+    """Fast path vs DOP853 + compiled rhs, at equal energy drift and at equal position error.
+
+    ``fast`` is the fast path's flight of ``t_end`` sampled on the drift grid, flown in
+    ``fast_wall`` seconds (best of the repeats). The reference trajectory is DOP853 at
+    rtol REFERENCE_RTOL on the compiled rhs, checked against the fast path's order-6 scheme at
+    a quarter of its default step (``reference_check_position_diff``, R).
+    """
+    terms = _compiled_rhs.axial_terms(system.source)
+    if terms is None:
+        raise ValueError(f"no compiled baseline field for {system.source!r}")
+    params = _compiled_rhs.params_of(system)
+    y_start = np.asarray(fast.y[0], dtype=np.float64)  # normalised quaternion, as flown
+    _compiled_rhs.rhs(0.0, y_start, terms, params)  # compile, or load the cached kernels
+    field_err = _compiled_rhs.field_error(system.source, terms, fast.y[:, 0:3])
+    fast_rate = t_end / fast_wall
+
+    def run(rtol: float) -> dict[str, Any]:
+        return compiled_dop853(terms, params, y_start, t_end, rtol)
+
+    def best_of(record: dict[str, Any]) -> dict[str, Any]:
+        """Time the chosen tolerance ``repeats`` times in all; keep the best."""
+        walls = [record["wall_s"]] + [
+            run(record["rtol"])["wall_s"] for _ in range(args.repeats - 1)
+        ]
+        record = dict(record, wall_s=min(walls))
+        record["sim_time_per_wall_s"] = t_end / record["wall_s"]
+        return record
+
+    # equal energy drift
+    drift_rec, drift_ok, drift_trace = bisect_rtol(
+        run, lambda r: r["energy_drift"], fast.energy_drift, args.bisection_steps
+    )
+    drift_rec = best_of(drift_rec)
+
+    # equal trajectory (position) error against a tight reference
+    reference = run(REFERENCE_RTOL)
+    ref_pos = reference["_positions"]
+    n = min(ref_pos.shape[0], fast.y.shape[0])
+    check = fly(system, y_start, t_end, dt=0.25 * fast.dt, order=6, sample_dt=DRIFT_GRID)
+    ref_check = float(np.max(np.linalg.norm(check.y[:n, 0:3] - ref_pos[:n], axis=1)))
+    fast_err = float(np.max(np.linalg.norm(fast.y[:n, 0:3] - ref_pos[:n], axis=1)))
+
+    def position_error(record: dict[str, Any]) -> float:
+        pos = record["_positions"]
+        if pos.shape != ref_pos.shape:
+            return float("inf")
+        return float(np.max(np.linalg.norm(pos - ref_pos, axis=1)))
+
+    err_rec, err_ok, err_trace = bisect_rtol(run, position_error, fast_err, args.bisection_steps)
+    err_value = position_error(err_rec)
+    err_rec = best_of(err_rec)
+
+    def public(record: dict[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in record.items() if not k.startswith("_")}
+
+    return {
+        "speedup_vs_compiled_dop853": fast_rate / drift_rec["sim_time_per_wall_s"],
+        "speedup_vs_compiled_dop853_equal_error": fast_rate / err_rec["sim_time_per_wall_s"],
+        "compiled_dop853": {
+            "field_rel_err": field_err,
+            "fast_sim_time_per_wall_s": fast_rate,
+            "fast_energy_drift": fast.energy_drift,
+            "equal_drift_matched": drift_ok,
+            "equal_drift": public(drift_rec),
+            "equal_drift_us_per_rhs": 1e6 * drift_rec["wall_s"] / drift_rec["nfev"],
+            "equal_drift_bisection": drift_trace,
+            "fast_position_error": fast_err,
+            "equal_error_matched": err_ok,
+            "equal_error": dict(public(err_rec), position_error=err_value),
+            "equal_error_bisection": err_trace,
+            "reference": {
+                "rtol": REFERENCE_RTOL,
+                "atol": REFERENCE_RTOL * ATOL_FACTOR,
+                "wall_s": reference["wall_s"],
+                "energy_drift": reference["energy_drift"],
+                "check": "fast path order 6 at dt/4",
+                "check_position_diff": ref_check,
+            },
+        },
+    }
+
+
 def batch_launches(top: Top, n: int, seed: int = 12) -> FloatArray:
     """The batch ensemble: random offsets, velocities and spins around the hover point."""
     rng = np.random.default_rng(seed)
@@ -157,6 +328,7 @@ def single_core(args: argparse.Namespace) -> dict[str, Any]:
             matched = record
             break
     baseline = matched if matched is not None else scans[-1]
+    strong = strong_baseline(system, y0, t_cmp, fast, fast_wall, args)
 
     long_wall, long_flight = best_time(
         lambda: fly(system, y0, args.t_long, sample_dt=1.0), args.repeats
@@ -182,6 +354,7 @@ def single_core(args: argparse.Namespace) -> dict[str, Any]:
         "scipy_sim_time_per_wall_s": baseline["sim_time_per_wall_s"],
         "scipy_us_per_rhs": 1e6 * baseline["wall_s"] / baseline["nfev"],
         "speedup_vs_scipy": fast_rate_cmp / baseline["sim_time_per_wall_s"],
+        **strong,
         "t_long": args.t_long,
         "long_wall_s": long_wall,
         "sim_time_per_wall_s": args.t_long / long_wall,
@@ -254,6 +427,13 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         type=_common.positive_float,
         default=None,
         help=f"length of each batch flight, sqrt(R/g) (default {DEFAULTS['t_batch']:g})",
+    )
+    parser.add_argument(
+        "--bisection-steps",
+        type=_common.positive_int,
+        default=None,
+        help="bisection steps over log10(rtol) for the compiled-rhs DOP853 baseline "
+        f"(default {DEFAULTS['bisection_steps']})",
     )
     parser.add_argument(
         "--repeats",
