@@ -19,7 +19,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.optimize import brentq, minimize_scalar
 
-from hovertop import AxialField, CurrentLoop, Top, equilibrium_mass
+from hovertop import AxialField, CurrentLoop, Top, equilibrium_mass, stability
 from hovertop.stability import (
     SecularCoefficients,
     boundary_branches,
@@ -206,6 +206,64 @@ def test_kernel_vectorised_matches_scalar():
         assert windows[i, 0, 0] == pytest.approx(w.lower, rel=EXACT)
         assert windows[i, 0, 1] == pytest.approx(w.upper, rel=EXACT)
         assert np.isnan(windows[i, 1]).all()
+
+
+def _disk_sweep(heights: np.ndarray) -> SecularCoefficients:
+    """Eq. (16) coefficients of the paper's disk (a = 0.25 R) hovering at ``heights``."""
+    H, dH, d2H = LOOP.axial_derivatives(heights, 2)
+    return coefficients_from_arrays(dH, 1.0, dH / 64, dH / 32, H, dH, d2H)
+
+
+def test_compiled_kernel_edges_against_numpy_roots_and_paper():
+    """A sweep large enough for the compiled kernel (hovertop.compiled_windows) gives the
+    paper's window at h = 0.55 (7.0853, 19.3162; Sec. 3, 4 decimals as printed) and, at a few
+    heights, the edges found by bisection on the realness of numpy.roots of the quartic typed
+    from the paper (independent oracle; ORACLE_TOL as in the bisection test above)."""
+    heights = np.linspace(0.505, 0.657, stability.COMPILED_MIN_POINTS + 1)
+    heights[0] = 0.55
+    windows = spin_window_kernel(_disk_sweep(heights)).windows
+    assert windows[0, 0, 0] == pytest.approx(7.0853, abs=5e-5)
+    assert windows[0, 0, 1] == pytest.approx(19.3162, abs=5e-5)
+    for i in (1, 3000, 6000, heights.size - 1):
+        h = float(heights[i])
+        lower, upper = windows[i, 0]
+        mid = 0.5 * (lower + upper)
+        assert bisect_edge(h, 0.25, mid, 0.5 * lower) == pytest.approx(lower, rel=ORACLE_TOL)
+        assert bisect_edge(h, 0.25, mid, 2 * upper) == pytest.approx(upper, rel=ORACLE_TOL)
+
+
+def test_compiled_kernel_agrees_with_numpy_kernel(monkeypatch: pytest.MonkeyPatch):
+    """The compiled kernel and the whole-array numpy kernel are two codings of one method:
+    the same windows and extrema to rounding (EXACT), on the paper's sweep (windows from the
+    first and from the second minimum, none above h_c3 and below h_min) and on random
+    coefficients of either sign (including I1 = 0, A0 = 0 and B1 = 0 rows). Only extrema at
+    u = omega^2 within rounding of 0 may differ (one solver sees +1e-47, the other 0), so
+    those are compared through the windows only."""
+    rng = np.random.default_rng(8)
+    n = 20_000
+    sweep = _disk_sweep(np.linspace(0.45, 0.7, n))
+    random = SecularCoefficients(
+        A4=rng.choice([0.0, 1.0], n) * rng.uniform(0, 2, n),
+        A2=rng.normal(size=n),
+        A0=rng.normal(size=n) * rng.choice([0.0, 1.0], n, p=[0.1, 0.9]),
+        B3=-rng.uniform(0.1, 2, n),
+        B1=rng.normal(size=n) * rng.choice([0.0, 1.0], n, p=[0.1, 0.9]),
+    )
+    for coeffs in (sweep, random):
+        monkeypatch.setattr(stability, "COMPILED_MIN_POINTS", 10**12)
+        ref = spin_window_kernel(coeffs)
+        monkeypatch.setattr(stability, "COMPILED_MIN_POINTS", 1)
+        got = spin_window_kernel(coeffs)
+        np.testing.assert_allclose(got.windows, ref.windows, rtol=EXACT, atol=0)
+        np.testing.assert_array_equal(got.vertically_stable, ref.vertically_stable)
+        clear = ~(np.abs(ref.extrema_omega) < 1e-20) & ~(np.abs(got.extrema_omega) < 1e-20)
+        for name in ("extrema_omega", "extrema_spin"):
+            a, b = getattr(got, name), getattr(ref, name)
+            np.testing.assert_allclose(a[clear], b[clear], rtol=EXACT, atol=0)
+        np.testing.assert_array_equal(got.extrema_is_max[clear], ref.extrema_is_max[clear])
+        has = ~np.isnan(ref.windows[:, 0, 0])
+        assert has.any()  # rows with a window were compared...
+        assert not has.all()  # ... and rows without one
 
 
 def test_homogeneous_field_closed_form():

@@ -305,6 +305,12 @@ def _limit_at_infinity(c: SecularCoefficients) -> FloatArray:
     return np.where(c.A4 > 0.0, np.inf, 0.0)
 
 
+#: Batches of at least this many points go to the compiled kernel
+#: (:mod:`hovertop.compiled_windows`): there the time saved (about 1 us per point) pays for
+#: importing numba and loading the cached kernel; smaller ones stay in numpy.
+COMPILED_MIN_POINTS = 10_000
+
+
 def _crossings(ends: FloatArray, level: FloatArray) -> FloatArray:
     """Number of monotone pieces (between consecutive ``ends``) that cross ``level``."""
     lo = np.minimum(ends[:, :-1], ends[:, 1:])
@@ -336,12 +342,27 @@ def spin_window_kernel(c: SecularCoefficients) -> KernelResult:
     number of real modes at a spin S is the number of pieces that cross S plus the number that
     cross -S. That number is constant between the distinct values |Omega_s| at the extrema, so
     one test point per interval classifies it; the edges themselves are the extremal values.
+
+    From :data:`COMPILED_MIN_POINTS` points on, the same method runs as a compiled per-point
+    loop (:mod:`hovertop.compiled_windows`, numba), several times faster on large sweeps; the
+    two agree to rounding. Below it, whole-array numpy (no compilation or numba import).
     """
     A4, A2, A0 = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (c.A4, c.A2, c.A0))
     B3, B1 = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (c.B3, c.B1))
     A4, A2, A0, B3, B1 = np.broadcast_arrays(A4, A2, A0, B3, B1)
-    cc = SecularCoefficients(A4=A4, A2=A2, A0=A0, B3=B3, B1=B1)
     n = A4.shape[0]
+    if n >= COMPILED_MIN_POINTS and A4.ndim == 1:
+        from hovertop.compiled_windows import window_kernel
+
+        windows, omega, spin, is_max, vertical = window_kernel(A4, A2, A0, B3, B1)
+        return KernelResult(
+            windows=windows,
+            extrema_omega=omega,
+            extrema_spin=spin,
+            extrema_is_max=is_max,
+            vertically_stable=vertical,
+        )
+    cc = SecularCoefficients(A4=A4, A2=A2, A0=A0, B3=B3, B1=B1)
     u = _real_cubic_roots(-A4 * B3, A2 * B3 - 3.0 * A4 * B1, 3.0 * A0 * B3 - A2 * B1, A0 * B1)
     u = np.where(u > 0.0, u, np.nan)
     u.sort(axis=1)  # NaN last
