@@ -238,12 +238,12 @@ def window_kernel(
     Inputs are 1-d float64 arrays of one length n: the coefficients of Eq. (16). The outputs
     are those of :class:`hovertop.stability.KernelResult`, in the same order.
     """
-    arrays = [np.ascontiguousarray(v, dtype=np.float64) for v in (A4, A2, A0, B3, B1)]
-    n = arrays[0].shape[0]
+    a4, a2, a0, b3, b1 = (np.ascontiguousarray(v, dtype=np.float64) for v in (A4, A2, A0, B3, B1))
+    n = a4.shape[0]
     windows = np.empty((n, 2, 2))
     omega = np.empty((n, 3))
     spin = np.empty((n, 3))
     is_max = np.empty((n, 3), dtype=np.bool_)
     vertical = np.empty(n, dtype=np.bool_)
-    _kernel(*arrays, windows, omega, spin, is_max, vertical)
+    _kernel(a4, a2, a0, b3, b1, windows, omega, spin, is_max, vertical)
     return windows, omega, spin, is_max, vertical
