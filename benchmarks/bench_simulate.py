@@ -37,6 +37,7 @@ import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 import llvmlite  # noqa: E402
@@ -66,12 +67,23 @@ ATOL_FACTOR = 1e-2
 LOG_RTOL_RANGE = (-13.5, -5.0)
 #: Tolerance of the reference trajectory (DOP853 on the compiled rhs) for the equal-error ratio.
 REFERENCE_RTOL = 1e-13
+#: Example bases (ring, Levitron): lateral launch offset, units of the example's R.
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+EXAMPLE_OFFSET = 0.01
+#: The Levitron flight: seconds, and the spin at its end relative to the window's lower edge.
+LEVITRON_FLIGHT_S = 120.0
+LEVITRON_END_SPIN = 1.05
+#: Relative agreement of the flight's final spin with the closed-form spin-down (the torque
+#: k Omega^(3/2) alone changes L.n, so only the integrator's error separates them).
+LEVITRON_SPIN_TOL = 1e-3
 #: Batch ensemble: spins inside the window, small random offsets.
 BATCH_SPINS = (7.5, 19.0)
 BATCH_OFFSET = 0.02
 BATCH_VELOCITY = 0.01
 
 DEFAULTS = {
+    "ring_t_compare": 20.0,
+    "ring_t_long": 2000.0,
     "t_compare": 50.0,
     "t_long": 5000.0,
     "n_flights": 1000,
@@ -79,6 +91,8 @@ DEFAULTS = {
     "bisection_steps": 10,
 }
 QUICK = {
+    "ring_t_compare": 2.0,
+    "ring_t_long": 100.0,
     "t_compare": 4.0,
     "t_long": 500.0,
     "n_flights": 200,
@@ -88,6 +102,16 @@ QUICK = {
 
 TARGET_SIM_TIME_PER_WALL_S = 2000.0
 TARGET_SPEEDUP = 100.0
+#: Issue 8's targets: >= 100x DOP853 on a compiled rhs at equal drift; the ring base at >= 5000
+#: time units per wall second (one core); the two-minute damped Levitron flight under 1 s.
+TARGET_SPEEDUP_COMPILED = 100.0
+TARGET_RING_SIM_TIME_PER_WALL_S = 5000.0
+TARGET_LEVITRON_WALL_S = 1.0
+
+
+def _at_least(value: float | None, target: float) -> bool | None:
+    """value >= target, or None when the value was not measured."""
+    return None if value is None else value >= target
 
 
 def paper_system() -> tuple[System, Top]:
@@ -306,6 +330,190 @@ def batch_launches(top: Top, n: int, seed: int = 12) -> FloatArray:
     return np.array(states)
 
 
+def scipy_scan(
+    system: System, y0: FloatArray, t_end: float, drift: float
+) -> tuple[list[dict[str, Any]], dict[str, Any] | None, dict[str, Any]]:
+    """DOP853 + numpy rhs over RTOLS, loosest first, until its drift is <= ``drift``."""
+    scans = []
+    matched = None
+    for rtol in RTOLS:
+        record = scipy_flight(system, y0, t_end, rtol)
+        scans.append(record)
+        if record["energy_drift"] <= drift:
+            matched = record
+            break
+    return scans, matched, matched if matched is not None else scans[-1]
+
+
+# --------------------------------------------------------------------------------------------
+# Example bases: the ferrite ring, and the damped two-minute Levitron flight
+# --------------------------------------------------------------------------------------------
+
+
+def example_flight(name: str) -> tuple[System, FloatArray, dict[str, Any]]:
+    """System, launch state and description of ``examples/<name>``, as ``design`` sees it.
+
+    The hover point, the scales and the spin window are those of the design report
+    (``hovertop.design``: the lowest stable height with a window); the top is launched
+    EXAMPLE_OFFSET R off the axis at the middle of the window.
+    """
+    from hovertop.design import _hover, load_design  # the design report's own hover point
+
+    design = load_design(EXAMPLES / name)
+    hover = _hover(design, design.base, design.top)
+    scales = hover["scales"]
+    w0 = float(scales.omega0)
+    top = hover["top"]
+    height = float(hover["height"])
+    lower, upper = (x / w0 for x in hover["windows_rad_s"][0])
+    spin = float(hover["middle_rad_s"]) / w0
+    y0 = initial_state(top, (EXAMPLE_OFFSET, 0.0, height), spin=spin)
+    info = {
+        "example": f"examples/{name}",
+        "height_R": height,
+        "length_unit_m": float(scales.length_m),
+        "time_unit_s": 1.0 / w0,
+        "spin": spin,
+        "window": [lower, upper],
+        "launch_offset_R": EXAMPLE_OFFSET,
+    }
+    return System(hover["source"], top), y0, info
+
+
+def fast_path_refusal(system: System, y0: FloatArray) -> str | None:
+    """None when ``fly`` takes this system, else its one-line reason."""
+    try:
+        fly(system, y0, 0.05)
+    except Exception as exc:  # any refusal is a reason to report
+        return f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+    return None
+
+
+RING_KEYS = (
+    "ring_speedup_vs_compiled_dop853",
+    "ring_speedup_vs_compiled_dop853_equal_error",
+    "ring_sim_time_per_wall_s",
+    "ring_speedup_vs_scipy",
+    "ring_energy_drift",
+)
+
+
+def ring(args: argparse.Namespace) -> dict[str, Any]:
+    """The ferrite ring base: the fast path against both DOP853 baselines (one core).
+
+    Null keys with ``ring_reason`` while :func:`hovertop.fastpath.fly` refuses ring magnets.
+    """
+    out: dict[str, Any] = dict.fromkeys(RING_KEYS)
+    try:
+        system, y0, info = example_flight("ferrite_ring.toml")
+    except Exception as exc:
+        out["ring_reason"] = f"could not set up examples/ferrite_ring.toml: {exc}"
+        return out
+    out["ring_problem"] = info
+    refusal = fast_path_refusal(system, y0)
+    if refusal is not None:
+        out["ring_reason"] = f"the fast path does not take the ring magnet yet ({refusal})"
+        return out
+    t_cmp = args.ring_t_compare
+    wall, fast = best_time(lambda: fly(system, y0, t_cmp, sample_dt=DRIFT_GRID), args.repeats)
+    strong = strong_baseline(system, y0, t_cmp, fast, wall, args)
+    scans, matched, baseline = scipy_scan(system, y0, t_cmp, fast.energy_drift)
+    long_wall, long_flight = best_time(
+        lambda: fly(system, y0, args.ring_t_long, sample_dt=1.0), args.repeats
+    )
+    out.update(
+        ring_speedup_vs_compiled_dop853=strong["speedup_vs_compiled_dop853"],
+        ring_speedup_vs_compiled_dop853_equal_error=strong[
+            "speedup_vs_compiled_dop853_equal_error"
+        ],
+        ring_sim_time_per_wall_s=args.ring_t_long / long_wall,
+        ring_speedup_vs_scipy=(t_cmp / wall) / baseline["sim_time_per_wall_s"],
+        ring_energy_drift=long_flight.energy_drift,
+        ring_reason=None,
+        ring_details={
+            "t_compare": t_cmp,
+            "t_long": args.ring_t_long,
+            "dt": fast.dt,
+            "compare_energy_drift": fast.energy_drift,
+            "long_status": long_flight.status_name,
+            "long_jz_drift": long_flight.jz_drift,
+            "scipy_scan": scans,
+            "scipy_matched": matched is not None,
+            "compiled_dop853": strong["compiled_dop853"],
+        },
+    )
+    return out
+
+
+def levitron(args: argparse.Namespace) -> dict[str, Any]:
+    """A full two-minute damped flight of the Levitron (Simon et al. 1997), one core.
+
+    Spin-down only (T = k Omega_3^(3/2), the laminar rotating-disk law), with k chosen by the
+    quasi-static closed form t = (2 I3/k)(Omega_1^(-1/2) - Omega_0^(-1/2)) so that the spin
+    falls from the middle of the window to LEVITRON_END_SPIN x its lower edge in
+    LEVITRON_FLIGHT_S seconds: the top hovers the whole flight. The flight is checked against
+    that closed form (L.n is changed by the spin-down torque only). Null keys with
+    ``levitron_reason`` until ``System`` takes ``damping`` and the fast path takes the base.
+    """
+    out: dict[str, Any] = {"levitron_2min_wall_s": None}
+    import dataclasses
+
+    if "damping" not in {f.name for f in dataclasses.fields(System)}:
+        out["levitron_reason"] = (
+            "hovertop.dynamics.System has no damping field yet (issue 8: friction in the one "
+            "statement of the equations of motion)"
+        )
+        return out
+    from hovertop.damping import Damping
+
+    try:
+        plain, y0, info = example_flight("levitron_simon.toml")
+    except Exception as exc:
+        out["levitron_reason"] = f"could not set up examples/levitron_simon.toml: {exc}"
+        return out
+    top = plain.top
+    t_end = LEVITRON_FLIGHT_S / info["time_unit_s"]
+    spin0 = info["spin"]
+    spin1 = LEVITRON_END_SPIN * info["window"][0]
+    k = 2.0 * top.I3 * (spin1**-0.5 - spin0**-0.5) / t_end
+    damping = Damping(spin=k, spin_exponent=1.5)
+    system = System(plain.source, top, damping=damping)  # type: ignore[call-arg]
+    info.update(flight_s=LEVITRON_FLIGHT_S, t_end=t_end, spin_down_k=k, end_spin_expected=spin1)
+    out["levitron_problem"] = info
+    refusal = fast_path_refusal(system, y0)
+    if refusal is not None:
+        out["levitron_reason"] = f"the fast path does not take this system yet ({refusal})"
+        return out
+    wall, flight = best_time(lambda: fly(system, y0, t_end, sample_dt=1.0), args.repeats)
+    q = flight.y[-1, 6:10]
+    n = np.array(
+        [
+            2 * (q[1] * q[3] + q[0] * q[2]),
+            2 * (q[2] * q[3] - q[0] * q[1]),
+            1 - 2 * (q[1] ** 2 + q[2] ** 2),
+        ]
+    ) / float(q @ q)
+    end_spin = float(flight.y[-1, 10:13] @ n) / top.I3
+    expected = (spin0**-0.5 + k * flight.t_final / (2.0 * top.I3)) ** -2.0
+    info.update(
+        status=flight.status_name,
+        t_final=flight.t_final,
+        end_spin=end_spin,
+        end_spin_closed_form=expected,
+        steps=flight.steps,
+        dt=flight.dt,
+    )
+    if abs(end_spin - expected) > LEVITRON_SPIN_TOL * expected:
+        out["levitron_reason"] = (
+            f"the flight's spin at t = {flight.t_final:.4g} is {end_spin:.6g}, not the closed "
+            f"form's {expected:.6g}: the fast path does not apply the spin-down torque"
+        )
+        return out
+    out["levitron_2min_wall_s"] = wall
+    out["levitron_reason"] = None
+    return out
+
+
 def single_core(args: argparse.Namespace) -> dict[str, Any]:
     """Part 1: fast path vs DOP853 at the same drift, and the long flight (one core)."""
     system, top = paper_system()
@@ -319,15 +527,7 @@ def single_core(args: argparse.Namespace) -> dict[str, Any]:
     fast_drift = fast.energy_drift
     fast_rate_cmp = t_cmp / fast_wall
 
-    scans = []
-    matched = None
-    for rtol in RTOLS:
-        record = scipy_flight(system, y0, t_cmp, rtol)
-        scans.append(record)
-        if record["energy_drift"] <= fast_drift:
-            matched = record
-            break
-    baseline = matched if matched is not None else scans[-1]
+    scans, matched, baseline = scipy_scan(system, y0, t_cmp, fast_drift)
     strong = strong_baseline(system, y0, t_cmp, fast, fast_wall, args)
 
     long_wall, long_flight = best_time(
@@ -429,6 +629,19 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         help=f"length of each batch flight, sqrt(R/g) (default {DEFAULTS['t_batch']:g})",
     )
     parser.add_argument(
+        "--ring-t-compare",
+        type=_common.positive_float,
+        default=None,
+        help="ring flight for the DOP853 comparisons, the example's time unit "
+        f"(default {DEFAULTS['ring_t_compare']:g})",
+    )
+    parser.add_argument(
+        "--ring-t-long",
+        type=_common.positive_float,
+        default=None,
+        help=f"long ring flight (default {DEFAULTS['ring_t_long']:g})",
+    )
+    parser.add_argument(
         "--bisection-steps",
         type=_common.positive_int,
         default=None,
@@ -465,6 +678,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     numba.set_num_threads(1)
     try:
         single = single_core(args)
+        ring_part = ring(args)
+        levitron_part = levitron(args)
     finally:
         numba.set_num_threads(previous_threads)
         if previous_affinity is not None:
@@ -475,6 +690,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "speedup_vs_scipy": single["speedup_vs_scipy"],
         "energy_drift": single["energy_drift"],
         "batch_flights_per_s": parallel["batch_flights_per_s"],
+        "speedup_vs_compiled_dop853": single["speedup_vs_compiled_dop853"],
+        "speedup_vs_compiled_dop853_equal_error": single["speedup_vs_compiled_dop853_equal_error"],
+        **ring_part,
+        **levitron_part,
         "time_unit": "sqrt(R/g)",
         "problem": {
             "height": HEIGHT,
@@ -487,6 +706,15 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "meets_target_sim_time_per_wall_s": single["sim_time_per_wall_s"]
         >= TARGET_SIM_TIME_PER_WALL_S,
         "meets_target_speedup": single["speedup_vs_scipy"] >= TARGET_SPEEDUP,
+        "meets_target_speedup_vs_compiled_dop853": single["speedup_vs_compiled_dop853"]
+        >= TARGET_SPEEDUP_COMPILED,
+        "meets_target_ring_sim_time_per_wall_s": _at_least(
+            ring_part["ring_sim_time_per_wall_s"], TARGET_RING_SIM_TIME_PER_WALL_S
+        ),
+        "meets_target_levitron_2min_wall_s": None
+        if levitron_part["levitron_2min_wall_s"] is None
+        else levitron_part["levitron_2min_wall_s"] < TARGET_LEVITRON_WALL_S,
+        "loadavg": list(os.getloadavg()),
         "single_core": {
             "pinned": previous_affinity is not None,
             "numba_threads": 1,
@@ -526,6 +754,9 @@ def report(r: dict[str, Any]) -> str:
         f"{r['scipy_us_per_rhs']:.0f} us per rhs call",
         f"  speedup_vs_scipy      {r['speedup_vs_scipy']:.0f}x (target >= {TARGET_SPEEDUP:g})",
         "",
+        "Strong baseline: DOP853 + numba-compiled rhs (same equations), rtol bisected:",
+        _compiled_lines(r, ""),
+        "",
         f"Long flight, T = {r['t_long']:g} (one core): {r['long_status']}",
         f"  sim_time_per_wall_s   {r['sim_time_per_wall_s']:.0f} "
         f"(target >= {TARGET_SIM_TIME_PER_WALL_S:g}); {r['ns_per_field_evaluation']:.0f} ns "
@@ -540,7 +771,64 @@ def report(r: dict[str, Any]) -> str:
         f"{r['batch_max_abs_energy_drift']:.1e}, max |J_z drift| "
         f"{r['batch_max_abs_jz_drift']:.1e}",
     ]
+    lines += ["", "Ferrite ring base (examples/ferrite_ring.toml):"]
+    if r["ring_reason"] is not None:
+        lines.append(f"  not measured: {r['ring_reason']}")
+    else:
+        d = r["ring_details"]
+        lines += [
+            _compiled_lines(
+                {
+                    "speedup_vs_compiled_dop853": r["ring_speedup_vs_compiled_dop853"],
+                    "speedup_vs_compiled_dop853_equal_error": r[
+                        "ring_speedup_vs_compiled_dop853_equal_error"
+                    ],
+                    "compiled_dop853": d["compiled_dop853"],
+                },
+                "ring_",
+            ),
+            f"  ring_speedup_vs_scipy {r['ring_speedup_vs_scipy']:.0f}x (numpy rhs, T = "
+            f"{d['t_compare']:g})",
+            f"  ring_sim_time_per_wall_s {r['ring_sim_time_per_wall_s']:.0f} (target >= "
+            f"{TARGET_RING_SIM_TIME_PER_WALL_S:g}), ring_energy_drift "
+            f"{r['ring_energy_drift']:.2e} over T = {d['t_long']:g} ({d['long_status']})",
+        ]
+    lines += ["", "Two-minute damped Levitron flight (examples/levitron_simon.toml):"]
+    if r["levitron_reason"] is not None:
+        lines.append(f"  not measured: {r['levitron_reason']}")
+    else:
+        p = r["levitron_problem"]
+        lines.append(
+            f"  levitron_2min_wall_s {r['levitron_2min_wall_s']:.3f} (target < "
+            f"{TARGET_LEVITRON_WALL_S:g}); T = {p['t_end']:.0f}, {p['status']}, spin "
+            f"{p['spin']:.4g} -> {p['end_spin']:.4g} (closed form {p['end_spin_closed_form']:.4g})"
+        )
+    lines.append(f"\nload average during the run: {r['loadavg']}")
     return "\n".join(lines)
+
+
+def _compiled_lines(r: dict[str, Any], prefix: str) -> str:
+    """Text lines of one strong-baseline comparison."""
+    c = r["compiled_dop853"]
+    d, e = c["equal_drift"], c["equal_error"]
+    return "\n".join(
+        [
+            f"  fast path {c['fast_sim_time_per_wall_s']:.0f} time units/s, energy drift "
+            f"{c['fast_energy_drift']:.2e}, position error {c['fast_position_error']:.2e} R "
+            f"(baseline field vs source {c['field_rel_err']:.1e})",
+            f"  equal drift: DOP853 rtol {d['rtol']:.3g}, {d['sim_time_per_wall_s']:.1f} "
+            f"time units/s, drift {d['energy_drift']:.2e}, "
+            f"{c['equal_drift_us_per_rhs']:.1f} us per rhs call",
+            f"  {prefix}speedup_vs_compiled_dop853              "
+            f"{r['speedup_vs_compiled_dop853']:.0f}x (target >= {TARGET_SPEEDUP_COMPILED:g})",
+            f"  equal error: DOP853 rtol {e['rtol']:.3g}, {e['sim_time_per_wall_s']:.1f} "
+            f"time units/s, position error {e['position_error']:.2e} R (reference rtol "
+            f"{c['reference']['rtol']:g}; vs order 6 at dt/4: "
+            f"{c['reference']['check_position_diff']:.1e} R)",
+            f"  {prefix}speedup_vs_compiled_dop853_equal_error  "
+            f"{r['speedup_vs_compiled_dop853_equal_error']:.0f}x",
+        ]
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

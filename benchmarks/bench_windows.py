@@ -63,11 +63,15 @@ SCAN_HEIGHTS = (0.55, 0.64, 0.52, 0.60, 0.58, 0.62, 0.505, 0.65)
 #: Relative size of an imaginary part that still counts as a real root in the scan.
 IMAG_TOL = 1e-9
 
-DEFAULTS = {"n_heights": 100_000, "n_scan": 4, "scan_step": 1e-3}
-QUICK = {"n_heights": 10_000, "n_scan": 2, "scan_step": 1e-2}
+#: Accuracy of the window edges asked of the eigvals baseline (absolute, sqrt(g/R)).
+EIGVALS_TOL = 1e-10
 
-TARGET_HEIGHTS_PER_S = 1e5
+DEFAULTS = {"n_heights": 100_000, "n_scan": 4, "scan_step": 1e-3, "n_eigvals": 100}
+QUICK = {"n_heights": 10_000, "n_scan": 2, "scan_step": 1e-2, "n_eigvals": 10}
+
+TARGET_HEIGHTS_PER_S = 1e6
 TARGET_SPEEDUP = 1e3
+TARGET_SPEEDUP_EIGVALS = 1e3
 
 
 # --------------------------------------------------------------------------------------------
@@ -129,6 +133,102 @@ def scan_windows(height: float, step: float, max_spin: float) -> list[tuple[floa
     if lower is not None:
         windows.append((lower, float("inf")))
     return windows
+
+
+def _companions(scalar: SecularCoefficients, spins: FloatArray) -> FloatArray:
+    """Companion matrices (k, 4, 4) of the monic quartic (Eq. 16) at each of ``spins``."""
+    a4 = float(scalar.A4)
+    k = spins.size
+    mats = np.zeros((k, 4, 4))
+    mats[:, 0, 0] = -float(scalar.B3) * spins / a4
+    mats[:, 0, 1] = -float(scalar.A2) / a4
+    mats[:, 0, 2] = -float(scalar.B1) * spins / a4
+    mats[:, 0, 3] = -float(scalar.A0) / a4
+    mats[:, 1, 0] = mats[:, 2, 1] = mats[:, 3, 2] = 1.0
+    return mats
+
+
+def _stable_eigvals(scalar: SecularCoefficients, spins: FloatArray) -> Any:
+    """All four roots real (|Im| <= IMAG_TOL max|root|) at each spin: one eigvals call."""
+    roots = np.linalg.eigvals(_companions(scalar, spins))
+    scale = np.max(np.abs(roots), axis=1)
+    return np.all(np.abs(roots.imag) <= IMAG_TOL * scale[:, None], axis=1)
+
+
+def eigvals_windows(
+    height: float, grid_points: int, max_spin: float, tol: float
+) -> tuple[list[tuple[float, float]], int]:
+    """Strong baseline: windows at one height to +-``tol`` with batched ``np.linalg.eigvals``.
+
+    One eigvals call over the stacked companion matrices of the quartic at ``grid_points``
+    spins in (0, max_spin], then bisection of every stable/unstable bracket at once (one
+    eigvals call per halving, all brackets stacked) until each is shorter than 2 tol; the edge
+    is the bracket's midpoint. Returns the windows and the number of eigvals calls.
+    """
+    coeffs, _ = disk_coefficients(np.array([height]))
+    values: list[Any] = [float(np.asarray(v).ravel()[0]) for v in _fields(coeffs)]
+    scalar = SecularCoefficients(*values)
+    if not scalar.B1 < 0.0:  # H'' >= 0: vertically unstable at every spin (Eq. 11)
+        return [], 0
+    spins = np.linspace(max_spin / grid_points, max_spin, grid_points)
+    stable = _stable_eigvals(scalar, spins)
+    calls = 1
+    idx = np.nonzero(stable[1:] != stable[:-1])[0]
+    lo, hi = spins[idx], spins[idx + 1]
+    lo_stable = stable[idx]
+    while lo.size and np.max(hi - lo) > 2.0 * tol:
+        mid = 0.5 * (lo + hi)
+        mid_stable = _stable_eigvals(scalar, mid)
+        calls += 1
+        same = mid_stable == lo_stable
+        lo = np.where(same, mid, lo)
+        hi = np.where(same, hi, mid)
+    edges = 0.5 * (lo + hi)
+    windows: list[tuple[float, float]] = []
+    lower: float | None = 0.0 if stable[0] else None  # stable down to the first grid spin
+    for edge, was_stable in zip(edges.tolist(), lo_stable.tolist(), strict=True):
+        if not was_stable:
+            lower = edge
+        else:
+            windows.append((0.0 if lower is None else lower, edge))
+            lower = None
+    if lower is not None:
+        windows.append((lower, float("inf")))
+    return windows, calls
+
+
+def compare_eigvals(
+    heights: FloatArray,
+    exact: FloatArray,
+    found: list[list[tuple[float, float]]],
+    spacing: float,
+    max_spin: float,
+) -> dict[str, Any]:
+    """Exact windows against the eigvals baseline's, edge by edge.
+
+    A height counts only where every exact window is wider than the grid spacing (narrower
+    ones can fall between grid spins: the baseline cannot see them, by construction) and
+    below ``max_spin``; ``eigvals_max_abs_diff`` is over those.
+    """
+    max_abs = 0.0
+    counts_match = True
+    skipped = 0
+    for ex, ev in zip(exact, found, strict=True):
+        ex_list = [(float(lo), float(hi)) for lo, hi in ex if not np.isnan(lo)]
+        if any(hi - lo <= spacing or hi >= max_spin for lo, hi in ex_list):
+            skipped += 1
+            continue
+        if len(ex_list) != len(ev):
+            counts_match = False
+            continue
+        for (elo, ehi), (blo, bhi) in zip(ex_list, ev, strict=True):
+            max_abs = max(max_abs, abs(elo - blo), abs(ehi - bhi))
+    return {
+        "eigvals_max_abs_diff": max_abs,
+        "eigvals_window_counts_match": counts_match,
+        "eigvals_heights_compared": len(found) - skipped,
+        "eigvals_heights_unresolved": skipped,
+    }
 
 
 def _fields(c: SecularCoefficients) -> tuple[Any, ...]:
@@ -228,6 +328,19 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         help="largest spin scanned, sqrt(g/R) (default 30)",
     )
     parser.add_argument(
+        "--n-eigvals",
+        type=_common.positive_int,
+        default=None,
+        help="heights solved by the batched-eigvals baseline, evenly spread over the sweep's "
+        f"range (default {DEFAULTS['n_eigvals']})",
+    )
+    parser.add_argument(
+        "--eigvals-grid",
+        type=_common.positive_int,
+        default=64,
+        help="spins in (0, scan-max-spin] of the eigvals baseline's first pass (default 64)",
+    )
+    parser.add_argument(
         "--repeats", type=_common.positive_int, default=3, help="timed runs of the vectorised path"
     )
     parser.add_argument(
@@ -269,9 +382,44 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     exact_subset, _ = exact_windows(subset)
     cmp = compare(subset, exact_subset, scanned, args.scan_step, args.scan_max_spin)
     speedup = heights_per_s / scan_rate
+
+    # strong baseline: one batched eigvals per height over a spin grid, then bisection
+    eig_heights = np.linspace(*HEIGHT_RANGE, args.n_eigvals)
+    eigvals_windows(float(eig_heights[0]), args.eigvals_grid, args.scan_max_spin, EIGVALS_TOL)
+    t0 = time.perf_counter()
+    eig = [
+        eigvals_windows(h, args.eigvals_grid, args.scan_max_spin, EIGVALS_TOL)
+        for h in eig_heights.tolist()
+    ]
+    eig_time = time.perf_counter() - t0
+    eig_rate = args.n_eigvals / eig_time
+    exact_eig, _ = exact_windows(eig_heights)
+    eig_cmp = compare_eigvals(
+        eig_heights,
+        exact_eig,
+        [w for w, _ in eig],
+        args.scan_max_spin / args.eigvals_grid,
+        args.scan_max_spin,
+    )
+    eig_ok = (
+        eig_cmp["eigvals_window_counts_match"]
+        and eig_cmp["eigvals_max_abs_diff"] <= EIGVALS_TOL * (1.0 + 1e-6)
+        and eig_cmp["eigvals_heights_compared"] > 0
+    )
+    speedup_eig = heights_per_s / eig_rate
     return {
         "heights_per_s": heights_per_s,
         "speedup_vs_scan": speedup,
+        "speedup_vs_eigvals_scan": speedup_eig,
+        "eigvals_heights_per_s": eig_rate,
+        "eigvals_time_s": eig_time,
+        "n_eigvals": args.n_eigvals,
+        "eigvals_grid": args.eigvals_grid,
+        "eigvals_tol": EIGVALS_TOL,
+        "eigvals_calls_per_height": float(np.mean([c for _, c in eig])),
+        **eig_cmp,
+        "eigvals_accuracy_ok": eig_ok,
+        "meets_target_speedup_vs_eigvals": speedup_eig >= TARGET_SPEEDUP_EIGVALS,
         "max_rel_diff": cmp.max_rel_diff,
         "max_abs_diff": cmp.max_abs_diff,
         "accuracy_ok": cmp.accuracy_ok,
@@ -292,6 +440,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "meets_target_heights_per_s": heights_per_s >= TARGET_HEIGHTS_PER_S,
         "meets_target_speedup": speedup >= TARGET_SPEEDUP,
         "threads": {v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")},
+        "loadavg": list(os.getloadavg()),
         "versions": machine_info(),
     }
 
@@ -324,6 +473,19 @@ def report(r: dict[str, Any]) -> str:
         f"  speedup   {r['speedup_vs_scan']:.4g}x  (target >= {TARGET_SPEEDUP:.0f}x: "
         f"{'met' if r['meets_target_speedup'] else 'MISSED'})",
         "",
+        f"strong baseline: {r['n_eigvals']} heights, one batched np.linalg.eigvals over "
+        f"{r['eigvals_grid']} companion matrices, then bisection to {r['eigvals_tol']:g} "
+        f"({r['eigvals_calls_per_height']:.1f} eigvals calls per height)",
+        f"  time      {r['eigvals_time_s']:.3f} s  ({r['eigvals_heights_per_s']:.4g} heights/s)",
+        f"  speedup   {r['speedup_vs_eigvals_scan']:.4g}x  (target >= "
+        f"{TARGET_SPEEDUP_EIGVALS:.0f}x: "
+        f"{'met' if r['meets_target_speedup_vs_eigvals'] else 'MISSED'})",
+        f"  accuracy  max |exact - eigvals| {r['eigvals_max_abs_diff']:.3g} over "
+        f"{r['eigvals_heights_compared']} heights ({r['eigvals_heights_unresolved']} with a "
+        f"window narrower than the grid), counts "
+        f"{'match' if r['eigvals_window_counts_match'] else 'DIFFER'}: "
+        f"{'OK' if r['eigvals_accuracy_ok'] else 'FAILED'}",
+        "",
         "accuracy (exact vs scan, allowed |diff| <= step/2):",
     ]
     for row in r["scan_windows"]:
@@ -340,7 +502,7 @@ def report(r: dict[str, Any]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns 0 when the exact and scanned windows agree, 1 otherwise."""
+    """Entry point; 0 when the exact windows agree with both baselines' (scan, eigvals)."""
     args = parse_args(argv)
     previous = _common.pin_one_cpu()
     try:
@@ -352,7 +514,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(json.dumps(_common.strict_json(result), allow_nan=False))
     else:
         print(report(result))
-    return 0 if result["accuracy_ok"] else 1
+    return 0 if result["accuracy_ok"] and result["eigvals_accuracy_ok"] else 1
 
 
 if __name__ == "__main__":
