@@ -411,6 +411,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "heights_per_s": heights_per_s,
         "speedup_vs_scan": speedup,
         "speedup_vs_eigvals_scan": speedup_eig,
+        "kernel_heights_per_s": args.n_heights / best_stages["kernel_s"],
         "eigvals_heights_per_s": eig_rate,
         "eigvals_time_s": eig_time,
         "n_eigvals": args.n_eigvals,
@@ -465,7 +466,8 @@ def report(r: dict[str, Any]) -> str:
         f"coefficients {st['coefficients_s'] * 1e3:.2f}, kernel {st['kernel_s'] * 1e3:.2f})",
         f"  rate      {r['heights_per_s']:.4g} heights/s  (target >= {TARGET_HEIGHTS_PER_S:.0e}: "
         f"{'met' if r['meets_target_heights_per_s'] else 'MISSED'})",
-        f"  windows   {r['heights_with_window']} heights have a stable spin window",
+        f"  windows   {r['heights_with_window']} heights have a stable spin window; the "
+        f"kernel alone {r['kernel_heights_per_s']:.4g} heights/s",
         "",
         f"baseline scan: {r['n_scan']} heights, spin {r['scan_step']:g}..{r['scan_max_spin']:g} "
         f"step {r['scan_step']:g}, numpy.roots per spin ({r['scan_roots_calls']} calls)",
