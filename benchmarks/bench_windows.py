@@ -365,9 +365,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     best = float("inf")
     best_stages: dict[str, float] = {}
     windows = np.empty((0, 2, 2))
+    best_cpu = float("inf")
     for _ in range(args.repeats):
         t0 = time.perf_counter()
+        c0 = time.process_time()
         windows, stages = exact_windows(heights)
+        best_cpu = min(best_cpu, time.process_time() - c0)
         elapsed = time.perf_counter() - t0
         if elapsed < best:
             best, best_stages = elapsed, stages
@@ -387,11 +390,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     eig_heights = np.linspace(*HEIGHT_RANGE, args.n_eigvals)
     eigvals_windows(float(eig_heights[0]), args.eigvals_grid, args.scan_max_spin, EIGVALS_TOL)
     t0 = time.perf_counter()
+    c0 = time.process_time()
     eig = [
         eigvals_windows(h, args.eigvals_grid, args.scan_max_spin, EIGVALS_TOL)
         for h in eig_heights.tolist()
     ]
     eig_time = time.perf_counter() - t0
+    eig_cpu = time.process_time() - c0
     eig_rate = args.n_eigvals / eig_time
     exact_eig, _ = exact_windows(eig_heights)
     eig_cmp = compare_eigvals(
@@ -412,8 +417,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "speedup_vs_scan": speedup,
         "speedup_vs_eigvals_scan": speedup_eig,
         "kernel_heights_per_s": args.n_heights / best_stages["kernel_s"],
+        "heights_per_cpu_s": args.n_heights / best_cpu if best_cpu > 0 else float("inf"),
         "eigvals_heights_per_s": eig_rate,
         "eigvals_time_s": eig_time,
+        "eigvals_heights_per_cpu_s": args.n_eigvals / eig_cpu if eig_cpu > 0 else float("inf"),
         "n_eigvals": args.n_eigvals,
         "eigvals_grid": args.eigvals_grid,
         "eigvals_tol": EIGVALS_TOL,
