@@ -175,6 +175,7 @@ def compiled_dop853(
     """DOP853 on the compiled rhs, samples on the drift grid; drift from the compiled energy."""
     grid = np.arange(0.0, t_end + 0.5 * DRIFT_GRID, DRIFT_GRID)
     t0 = time.perf_counter()
+    c0 = time.process_time()
     sol = solve_ivp(
         _compiled_rhs.rhs,
         (0.0, t_end),
@@ -186,11 +187,13 @@ def compiled_dop853(
         args=(terms, params),
     )
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     states = np.ascontiguousarray(sol.y.T)
     return {
         "rtol": rtol,
         "atol": rtol * ATOL_FACTOR,
         "wall_s": wall,
+        "cpu_s": cpu,
         "sim_time_per_wall_s": t_end / wall,
         "energy_drift": relative_drift(_compiled_rhs.energies(states, terms, params)),
         "nfev": int(sol.nfev),
@@ -251,16 +254,23 @@ def strong_baseline(
     _compiled_rhs.rhs(0.0, y_start, terms, params)  # compile, or load the cached kernels
     field_err = _compiled_rhs.field_error(system.source, terms, fast.y[:, 0:3])
     fast_rate = t_end / fast_wall
+    fast_cpu = float("inf")
+    for _ in range(args.repeats):
+        c0 = time.process_time()
+        fly(system, y_start, t_end, sample_dt=DRIFT_GRID)
+        fast_cpu = min(fast_cpu, time.process_time() - c0)
 
     def run(rtol: float) -> dict[str, Any]:
         return compiled_dop853(terms, params, y_start, t_end, rtol)
 
     def best_of(record: dict[str, Any]) -> dict[str, Any]:
         """Time the chosen tolerance ``repeats`` times in all; keep the best."""
-        walls = [record["wall_s"]] + [
-            run(record["rtol"])["wall_s"] for _ in range(args.repeats - 1)
-        ]
-        record = dict(record, wall_s=min(walls))
+        runs = [record] + [run(record["rtol"]) for _ in range(args.repeats - 1)]
+        record = dict(
+            record,
+            wall_s=min(r["wall_s"] for r in runs),
+            cpu_s=min(r["cpu_s"] for r in runs),
+        )
         record["sim_time_per_wall_s"] = t_end / record["wall_s"]
         return record
 
@@ -298,6 +308,9 @@ def strong_baseline(
             "field_rel_err": field_err,
             "fast_sim_time_per_wall_s": fast_rate,
             "fast_energy_drift": fast.energy_drift,
+            "fast_cpu_s": fast_cpu,
+            "cpu_speedup_equal_drift": drift_rec["cpu_s"] / fast_cpu,
+            "cpu_speedup_equal_error": err_rec["cpu_s"] / fast_cpu,
             "equal_drift_matched": drift_ok,
             "equal_drift": public(drift_rec),
             "equal_drift_us_per_rhs": 1e6 * drift_rec["wall_s"] / drift_rec["nfev"],
@@ -820,13 +833,15 @@ def _compiled_lines(r: dict[str, Any], prefix: str) -> str:
             f"time units/s, drift {d['energy_drift']:.2e}, "
             f"{c['equal_drift_us_per_rhs']:.1f} us per rhs call",
             f"  {prefix}speedup_vs_compiled_dop853              "
-            f"{r['speedup_vs_compiled_dop853']:.0f}x (target >= {TARGET_SPEEDUP_COMPILED:g})",
+            f"{r['speedup_vs_compiled_dop853']:.0f}x (target >= {TARGET_SPEEDUP_COMPILED:g}; "
+            f"CPU time {c['cpu_speedup_equal_drift']:.0f}x)",
             f"  equal error: DOP853 rtol {e['rtol']:.3g}, {e['sim_time_per_wall_s']:.1f} "
             f"time units/s, position error {e['position_error']:.2e} R (reference rtol "
             f"{c['reference']['rtol']:g}; vs order 6 at dt/4: "
             f"{c['reference']['check_position_diff']:.1e} R)",
             f"  {prefix}speedup_vs_compiled_dop853_equal_error  "
-            f"{r['speedup_vs_compiled_dop853_equal_error']:.0f}x",
+            f"{r['speedup_vs_compiled_dop853_equal_error']:.0f}x (CPU time "
+            f"{c['cpu_speedup_equal_error']:.0f}x)",
         ]
     )
 
