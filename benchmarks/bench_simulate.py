@@ -253,7 +253,6 @@ def strong_baseline(
     y_start = np.asarray(fast.y[0], dtype=np.float64)  # normalised quaternion, as flown
     _compiled_rhs.rhs(0.0, y_start, terms, params)  # compile, or load the cached kernels
     field_err = _compiled_rhs.field_error(system.source, terms, fast.y[:, 0:3])
-    fast_rate = t_end / fast_wall
     fast_cpu = float("inf")
     for _ in range(args.repeats):
         c0 = time.process_time()
@@ -263,9 +262,19 @@ def strong_baseline(
     def run(rtol: float) -> dict[str, Any]:
         return compiled_dop853(terms, params, y_start, t_end, rtol)
 
+    fast_times = {"wall_s": fast_wall, "cpu_s": fast_cpu}
+
     def best_of(record: dict[str, Any]) -> dict[str, Any]:
-        """Time the chosen tolerance ``repeats`` times in all; keep the best."""
-        runs = [record] + [run(record["rtol"]) for _ in range(args.repeats - 1)]
+        """Time the chosen tolerance ``repeats`` times in all, each run next to a fast-path
+        flight (so both see the same load on a shared machine); keep the best of each."""
+        runs = [record]
+        for _ in range(args.repeats - 1):
+            runs.append(run(record["rtol"]))
+            t0 = time.perf_counter()
+            c0 = time.process_time()
+            fly(system, y_start, t_end, sample_dt=DRIFT_GRID)
+            fast_times["cpu_s"] = min(fast_times["cpu_s"], time.process_time() - c0)
+            fast_times["wall_s"] = min(fast_times["wall_s"], time.perf_counter() - t0)
         record = dict(
             record,
             wall_s=min(r["wall_s"] for r in runs),
@@ -297,6 +306,9 @@ def strong_baseline(
     err_rec, err_ok, err_trace = bisect_rtol(run, position_error, fast_err, args.bisection_steps)
     err_value = position_error(err_rec)
     err_rec = best_of(err_rec)
+
+    fast_rate = t_end / fast_times["wall_s"]
+    fast_cpu = fast_times["cpu_s"]
 
     def public(record: dict[str, Any]) -> dict[str, Any]:
         return {k: v for k, v in record.items() if not k.startswith("_")}
