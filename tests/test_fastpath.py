@@ -47,7 +47,7 @@ from hovertop.fastpath import (
     fly_batch,
     loop_table,
 )
-from hovertop.fields.composite import Superposition
+from hovertop.fields.composite import Superposition, Tilted
 
 #: Compiled field vs CurrentLoop: the same formulas in the same regions, so only rounding
 #: differs (measured ~3e-14); 1e-11 leaves room for the cancellation of the elliptic forms.
@@ -193,8 +193,9 @@ def test_agm_elliptic_integrals_match_scipy() -> None:
 
 
 def test_non_loop_source_is_refused(top: Top) -> None:
-    system = System(PointDipole(moment=-1.0), top)
-    with pytest.raises(InvalidParameterError, match=r'supports current loops.*method="reference"'):
+    # a tilted loop has no compiled form (compiled_fields serves axisymmetric sources only)
+    system = System(Tilted.by_angle(CurrentLoop(), 0.05), top)
+    with pytest.raises(InvalidParameterError, match=r'no compiled form.*method="reference"'):
         fly(system, initial_state(top, [0.0, 0.0, 0.55], spin=12.0), 1.0)
     with pytest.raises(InvalidParameterError, match="supports current loops"):
         loop_table(SimpleNamespace(loops=[object()]))

@@ -31,9 +31,11 @@ compositions of Blanes & Moan (2002) apply at their full order. The schemes are 
 :data:`SCHEMES`): Strang (order 2), Yoshida's triple jump (order 4), Blanes-Moan SRKN_6^b
 (order 4, the default) and SRKN_11^b (order 6).
 
-The field comes from a compiled kernel for a set of coaxial current loops (see
-:func:`loop_table`); other sources need the reference path (``method="reference"`` of
-``hovertop.simulate``), which integrates :func:`hovertop.dynamics.rhs`.
+The field comes from the compiled field tables of :mod:`hovertop.compiled_fields` (loops,
+coils, cylinder and ring magnets, dipoles and dipole rings, on-axis profiles, superpositions;
+see :func:`~hovertop.compiled_fields.field_table`); tilted and non-axisymmetric sources need
+the reference path (``method="reference"`` of ``hovertop.simulate``), which integrates
+:func:`hovertop.dynamics.rhs`.
 
 References
 ----------
@@ -62,6 +64,16 @@ from numba import prange
 from numpy.typing import ArrayLike
 
 from hovertop._validation import FloatArray, require_finite_array, require_positive
+from hovertop.compiled_fields import (
+    _ellipke,
+    _unit_loop_elliptic,
+    _unit_loop_series,
+    compiled_field,
+    field_gradient,
+    field_many,
+    field_table,
+    loop_table,
+)
 from hovertop.dynamics import (
     COMPLETED,
     ESCAPED,
@@ -73,7 +85,6 @@ from hovertop.dynamics import (
     System,
 )
 from hovertop.errors import InvalidParameterError
-from hovertop.fields.loop import CurrentLoop
 
 __all__ = [
     "DEFAULT_MAX_SAMPLES",
@@ -103,198 +114,11 @@ def _jit(**options: Any) -> Callable[[_F], _F]:
 
 
 # --------------------------------------------------------------------------------------------
-# Field kernel: coaxial current loops (compiled twin of hovertop.fields.loop)
+# Field kernel: the compiled field tables of hovertop.compiled_fields (old private names kept)
 # --------------------------------------------------------------------------------------------
 
-#: Same switch as :mod:`hovertop.fields.loop`: points with rho < 0.25 sqrt(1 + z^2) (loop units)
-#: use the on-axis series, the rest the elliptic integrals. Keeping the same regions makes the
-#: two implementations evaluate the same formulas, so they agree to rounding (~1e-14), and the
-#: series there needs at most ~17 terms (its terms shrink like (rho^2 / (1 + z^2))^k <= 0.0625^k).
-_SERIES_RADIUS = 0.25
-_SERIES_RADIUS2 = _SERIES_RADIUS**2
-#: The series is summed until (rho^2 / (1 + z^2))^k < _SERIES_TOL (relative truncation error).
-_SERIES_TOL = 1e-20
-_SERIES_MAX_TERMS = 40
-#: Relative convergence test of the arithmetic-geometric mean.
-_AGM_TOL = 1e-16
-
-
-@_jit(cache=True)
-def _ellipke(m: float) -> tuple[float, float]:
-    """Complete elliptic integrals K(m), E(m) (parameter m = k^2, 0 <= m < 1) by the AGM.
-
-    numba cannot call ``scipy.special.ellipk``/``ellipe`` from compiled code, hence this hand
-    written version: K = pi / (2 AGM(1, sqrt(1 - m))) and E = K (1 - sum_n 2^(n-1) c_n^2) with
-    c_0^2 = m, c_(n+1) = (a_n - b_n)/2 (Abramowitz & Stegun 17.6). It converges quadratically
-    (5-6 iterations for m <= 0.999) and agrees with scipy to a few ulp away from m -> 1.
-    """
-    a = 1.0
-    b = math.sqrt(1.0 - m)
-    c2_sum = 0.5 * m  # 2^(-1) c_0^2
-    power = 0.5
-    for _ in range(60):
-        c = 0.5 * (a - b)
-        a_next = 0.5 * (a + b)
-        b = math.sqrt(a * b)
-        a = a_next
-        power *= 2.0
-        c2_sum += power * c * c
-        if abs(c) <= _AGM_TOL * a:
-            break
-    K = math.pi / (2.0 * a)
-    return K, K * (1.0 - c2_sum)
-
-
-def _series_coefficients(n: int) -> tuple[FloatArray, FloatArray]:
-    """(-1)^k / (k!)^2 and (-1)^(k+1) / (k! (k+1)!) for k < n (near_axis_field's c_even, c_odd)."""
-    k_fact = np.array([float(math.factorial(k)) for k in range(n + 1)])
-    signs = (-1.0) ** np.arange(n)
-    return signs / k_fact[:n] ** 2, -signs / (k_fact[:n] * k_fact[1 : n + 1])
-
-
-_C_EVEN, _C_ODD = _series_coefficients(_SERIES_MAX_TERMS)
-
-
-@_jit(cache=True)
-def _unit_loop_series(rho: float, z: float) -> tuple[float, float, float, float, float, float]:
-    """Near-axis series of a unit loop (radius 1, centre field 1): see ``near_axis_field``.
-
-    Returns (H_z, H_rho/rho, dH_rho/drho, dH_rho/dz, dH_z/drho, dH_z/dz). The on-axis
-    derivatives f^(n) of f = (1 + z^2)^(-3/2) come from the recursion
-    (1 + z^2) f^(n+1) = -(2n + 3) z f^(n) - n (n + 2) f^(n-1) (loop_axial_derivatives).
-    The k-th terms are of relative size (rho^2 / (1 + z^2))^k; summation stops once that is
-    below _SERIES_TOL.
-    """
-    inv_u = 1.0 / (1.0 + z * z)
-    s2 = rho * rho * inv_u
-    half = 0.5 * rho
-    d0 = inv_u * math.sqrt(inv_u)  # f^(2k)
-    d1 = -3.0 * z * d0 * inv_u  # f^(2k+1)
-    H_z = 0.0
-    dHz_dz = 0.0
-    dHz_drho = 0.0
-    Hrho_over_rho = 0.0
-    dHrho_drho = 0.0
-    dHrho_dz = 0.0
-    p2k = 1.0  # half^(2k)
-    p2km1 = 0.0  # half^(2k-1)
-    t = 1.0  # s2^k
-    for k in range(_SERIES_MAX_TERMS):
-        n = 2 * k + 1
-        d2 = -((2 * n + 3) * z * d1 + n * (n + 2) * d0) * inv_u  # f^(2k+2)
-        even = _C_EVEN[k] * p2k
-        odd = _C_ODD[k] * p2k
-        H_z += even * d0
-        dHz_dz += even * d1
-        dHz_drho += _C_EVEN[k] * k * p2km1 * d0  # zero for k = 0
-        Hrho_over_rho += 0.5 * odd * d1
-        dHrho_drho += 0.5 * (2 * k + 1) * odd * d1
-        dHrho_dz += odd * half * d2
-        t *= s2
-        if k >= 1 and t < _SERIES_TOL:
-            break
-        n2 = 2 * k + 2
-        d1, d0 = -((2 * n2 + 3) * z * d2 + n2 * (n2 + 2) * d1) * inv_u, d2  # f^(2k+3), f^(2k+2)
-        p2km1 = p2k * half
-        p2k *= half * half
-    return H_z, Hrho_over_rho, dHrho_drho, dHrho_dz, dHz_drho, dHz_dz
-
-
-@_jit(cache=True)
-def _unit_loop_elliptic(rho: float, z: float) -> tuple[float, float, float, float, float, float]:
-    """Elliptic-integral field of a unit loop off the axis (same formulas as ``loop.py``)."""
-    r2 = rho * rho + z * z
-    p = (1.0 + rho) ** 2 + z * z
-    q = (1.0 - rho) ** 2 + z * z
-    m = 4.0 * rho / p
-    K, E = _ellipke(m)
-    dK = (E - (1.0 - m) * K) / (2.0 * m * (1.0 - m))
-    dE = (E - K) / (2.0 * m)
-    sqrt_p = math.sqrt(p)
-    p_rho = 2.0 * (1.0 + rho)
-    p_z = 2.0 * z
-    q_rho = -2.0 * (1.0 - rho)
-    q_z = 2.0 * z
-    m_rho = 4.0 * (1.0 - rho * rho + z * z) / (p * p)
-    m_z = -8.0 * rho * z / (p * p)
-    r2_rho = 2.0 * rho
-    r2_z = 2.0 * z
-    pi_sqrt_p = math.pi * sqrt_p
-    # H_z = S / (pi sqrt(p)), S = K + (1 - r^2) E / q
-    S = K + (1.0 - r2) * E / q
-    S_rho = dK * m_rho - r2_rho * E / q + (1.0 - r2) * (dE * m_rho / q - E * q_rho / (q * q))
-    S_z = dK * m_z - r2_z * E / q + (1.0 - r2) * (dE * m_z / q - E * q_z / (q * q))
-    H_z = S / pi_sqrt_p
-    dHz_drho = (S_rho - 0.5 * S * p_rho / p) / pi_sqrt_p
-    dHz_dz = (S_z - 0.5 * S * p_z / p) / pi_sqrt_p
-    # H_rho = z T / (pi rho sqrt(p)), T = -K + (1 + r^2) E / q
-    T = -K + (1.0 + r2) * E / q
-    T_rho = -dK * m_rho + r2_rho * E / q + (1.0 + r2) * (dE * m_rho / q - E * q_rho / (q * q))
-    T_z = -dK * m_z + r2_z * E / q + (1.0 + r2) * (dE * m_z / q - E * q_z / (q * q))
-    Hrho_over_rho = z * T / (pi_sqrt_p * rho * rho)
-    dHrho_drho = z * (T_rho / rho - T / (rho * rho) - 0.5 * T * p_rho / (rho * p)) / pi_sqrt_p
-    dHrho_dz = (T / rho + z * T_z / rho - 0.5 * z * T * p_z / (rho * p)) / pi_sqrt_p
-    return H_z, Hrho_over_rho, dHrho_drho, dHrho_dz, dHz_drho, dHz_dz
-
-
-@_jit(cache=True, inline="always")
-def _field_gradient(
-    loops: FloatArray, x: float, y: float, z: float, H: FloatArray, G: FloatArray
-) -> None:
-    """Field H (3,) and gradient G[i, j] = dH_i/dx_j (3, 3) of coaxial loops at (x, y, z).
-
-    ``loops`` has shape (k, 3): radius a (R), height z0 of the loop's plane (R), centre field c
-    (H0) per row. Writes into ``H`` and ``G`` (units of H0 and H0/R).
-    """
-    rho = math.sqrt(x * x + y * y)
-    if rho > 0.0:
-        inv_rho = 1.0 / rho
-        c = x * inv_rho
-        s = y * inv_rho
-    else:
-        c = 1.0
-        s = 0.0
-    Hz = 0.0
-    b = 0.0  # H_rho / rho
-    a = 0.0  # dH_rho / drho
-    hrz = 0.0  # dH_rho / dz
-    hzr = 0.0  # dH_z / drho
-    hzz = 0.0  # dH_z / dz
-    for j in range(loops.shape[0]):
-        radius = loops[j, 0]
-        rr = rho / radius
-        zz = (z - loops[j, 1]) / radius
-        if rr * rr < _SERIES_RADIUS2 * (1.0 + zz * zz):
-            u = _unit_loop_series(rr, zz)
-        else:
-            u = _unit_loop_elliptic(rr, zz)
-        fs = loops[j, 2]
-        gs = fs / radius
-        Hz += fs * u[0]
-        b += gs * u[1]
-        a += gs * u[2]
-        hrz += gs * u[3]
-        hzr += gs * u[4]
-        hzz += gs * u[5]
-    H_rho = b * rho
-    H[0] = H_rho * c
-    H[1] = H_rho * s
-    H[2] = Hz
-    G[0, 0] = a * c * c + b * s * s
-    G[0, 1] = (a - b) * c * s
-    G[1, 0] = G[0, 1]
-    G[1, 1] = a * s * s + b * c * c
-    G[0, 2] = hrz * c
-    G[1, 2] = hrz * s
-    G[2, 0] = hzr * c
-    G[2, 1] = hzr * s
-    G[2, 2] = hzz
-
-
-@_jit(cache=True)
-def _field_many(loops: FloatArray, points: FloatArray, H: FloatArray, G: FloatArray) -> None:
-    for i in range(points.shape[0]):
-        _field_gradient(loops, points[i, 0], points[i, 1], points[i, 2], H[i], G[i])
+_field_gradient = field_gradient
+_field_many = field_many
 
 
 # --------------------------------------------------------------------------------------------
@@ -689,119 +513,6 @@ _STEP_FRACTION = {2: 0.1, 4: 1.0, 6: 1.5}
 # --------------------------------------------------------------------------------------------
 
 
-_NOT_LOOPS = (
-    "the fast path supports current loops only: a CurrentLoop, or a superposition of coaxial "
-    "loops (a `sources` sequence of CurrentLoops, such as hovertop.fields.composite."
-    "Superposition, or a `loops` sequence of objects with `radius`, `center_field` and "
-    'optionally `z0`); got {got}. Use method="reference" (scipy on hovertop.dynamics.rhs) '
-    "for other sources."
-)
-
-
-def loop_table(source: object) -> FloatArray:
-    """Parameters of the coaxial current loops that make up ``source``.
-
-    Parameters
-    ----------
-    source : CurrentLoop or superposition of loops
-        One of
-
-        - a :class:`~hovertop.fields.loop.CurrentLoop` (its plane is z = 0);
-        - an object with a ``sources`` sequence whose members are themselves accepted here
-          (for example :class:`hovertop.fields.composite.Superposition` of CurrentLoops);
-        - an object with a ``loops`` sequence of ``CurrentLoop`` instances or of any objects
-          with ``radius`` (R) and ``center_field`` (H0) attributes and optionally ``z0``, the
-          height of the loop's plane (R, default 0).
-
-        All loops share the z axis.
-
-    Returns
-    -------
-    ndarray, shape (k, 3)
-        One row (radius, z0, center_field) per loop.
-
-    Raises
-    ------
-    InvalidParameterError
-        If the source is not made of current loops (the message points to the reference path).
-    """
-    rows: list[tuple[float, float, float]] = []
-    _collect_loops(source, rows)
-    if not rows:
-        raise InvalidParameterError(
-            f"the source must contain at least one current loop; got none in {source!r}."
-        )
-    return np.array(rows, dtype=np.float64)
-
-
-def _collect_loops(source: object, rows: list[tuple[float, float, float]]) -> None:
-    if isinstance(source, CurrentLoop):
-        rows.append((source.radius, 0.0, source.center_field))
-    elif hasattr(source, "sources"):
-        for member in source.sources:
-            _collect_loops(member, rows)
-    elif hasattr(source, "loops"):
-        for item in source.loops:
-            rows.append(_loop_row(item))
-    else:
-        raise InvalidParameterError(_NOT_LOOPS.format(got=repr(source)))
-
-
-def _loop_row(item: object) -> tuple[float, float, float]:
-    """(radius, z0, center_field) of one element of a ``loops`` sequence."""
-    if isinstance(item, CurrentLoop):
-        return item.radius, 0.0, item.center_field
-    try:
-        radius = require_positive("radius", getattr(item, "radius"), "R")  # noqa: B009
-        center = float(getattr(item, "center_field"))  # noqa: B009
-        z0 = float(getattr(item, "z0", 0.0))
-    except (AttributeError, TypeError) as exc:
-        raise InvalidParameterError(_NOT_LOOPS.format(got=repr(item))) from exc
-    if not (math.isfinite(center) and math.isfinite(z0)) or center == 0.0:
-        raise InvalidParameterError(
-            "a loop's center_field must be finite and non-zero (H0) and its z0 finite (R); "
-            f"got center_field {center!r} and z0 {z0!r}."
-        )
-    return radius, z0, center
-
-
-def compiled_field(source: object, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Field and gradient of a loop source from the compiled kernel (the fast path's field).
-
-    Parameters
-    ----------
-    source : CurrentLoop or superposition of loops
-        See :func:`loop_table`.
-    points : array_like, shape (n, 3) or (3,)
-        Cartesian points, units of R.
-
-    Returns
-    -------
-    H : ndarray, shape (n, 3)
-        Field, units of H0.
-    G : ndarray, shape (n, 3, 3)
-        Gradient ``G[k, i, j] = dH_i/dx_j``, units of H0/R.
-
-    Notes
-    -----
-    Same formulas and regions as :class:`~hovertop.fields.loop.CurrentLoop` (on-axis series
-    for rho < 0.25 sqrt(1 + z^2) in loop units, elliptic integrals by the AGM elsewhere); they
-    agree to ~1e-14 relative.
-    """
-    loops = loop_table(source)
-    pts = require_finite_array("points", points, "R")
-    if pts.ndim == 1 and pts.shape == (3,):
-        pts = pts[np.newaxis, :]
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise InvalidParameterError(
-            f"points must have shape (n, 3) (Cartesian points); got shape {pts.shape}."
-        )
-    H = np.empty((pts.shape[0], 3))
-    G = np.empty((pts.shape[0], 3, 3))
-    _field_many(loops, np.ascontiguousarray(pts), H, G)
-    return H, G
-
-
 def _params(system: System) -> FloatArray:
     top = system.top
     if top.I1 <= 0.0:  # System already refuses these; kept for objects built around it
@@ -816,7 +527,7 @@ def compiled_energy(system: System, y: ArrayLike) -> FloatArray:
     Parameters
     ----------
     system : System
-        Loop source (see :func:`loop_table`) and top.
+        Compilable source (see :func:`~hovertop.compiled_fields.field_table`) and top.
     y : array_like, shape (13,) or (k, 13)
         States.
 
@@ -828,7 +539,7 @@ def compiled_energy(system: System, y: ArrayLike) -> FloatArray:
     states = _states("y", y)
     if not isinstance(system, System):
         raise InvalidParameterError(f"system must be a hovertop.dynamics.System; got {system!r}.")
-    loops = loop_table(system.source)
+    loops = field_table(system.source)
     params = _params(system)
     H = np.empty(3)
     G = np.empty((3, 3))
@@ -1058,7 +769,7 @@ def _setup(
         raise InvalidParameterError(
             f"limits must be a hovertop.dynamics.FlightLimits; got {limits!r}."
         )
-    loops = loop_table(system.source)
+    loops = field_table(system.source)
     params = _params(system)
     t_end_ = require_positive("t_end", t_end, "sqrt(R/g)")
     chosen = _resolve_scheme(order, scheme)
@@ -1104,8 +815,8 @@ def fly(
     Parameters
     ----------
     system : System
-        Source (a :class:`~hovertop.fields.loop.CurrentLoop` or a superposition of coaxial
-        loops, see :func:`loop_table`), top and tilt.
+        Compilable source (see :func:`~hovertop.compiled_fields.field_table`: loops, coils,
+        cylinders and rings, dipoles, on-axis profiles, superpositions), top and tilt.
     y0 : array_like, shape (13,)
         Initial state (layout of :mod:`hovertop.dynamics`; the quaternion is normalised).
     t_end : float
@@ -1137,7 +848,8 @@ def fly(
     Raises
     ------
     InvalidParameterError
-        For a source that is not made of current loops, or bad inputs.
+        For bad inputs; its subclass NotCompilableError for a source with no compiled form
+        (tilted, not axisymmetric: use the reference path).
 
     Notes
     -----
