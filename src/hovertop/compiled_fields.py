@@ -621,7 +621,7 @@ def _si_rows(source: object, length_m: float, field_T: float) -> list[FloatArray
     if isinstance(source, CircularCoil):
         return [_row(LOOP, source.center_field_T / B, source.z_m / L, source.radius_m / L)]
     if isinstance(source, CylinderMagnet):
-        rows = [
+        return [
             _row(
                 CYLINDER,
                 sign * source.polarization_T / B,
@@ -631,7 +631,6 @@ def _si_rows(source: object, length_m: float, field_T: float) -> list[FloatArray
             )
             for radius, sign in source._radii()
         ]
-        return rows
     if isinstance(source, DipoleRing):
         strength = MU_0 * source.moment_Am2 / (4.0 * math.pi) / (B * L**3)
         rows = []

@@ -65,9 +65,9 @@ from numpy.typing import ArrayLike
 
 from hovertop._validation import FloatArray, require_finite_array, require_positive
 from hovertop.compiled_fields import (
-    _ellipke,
-    _unit_loop_elliptic,
-    _unit_loop_series,
+    _ellipke,  # noqa: F401  (old private names, kept for the tests and benchmarks)
+    _unit_loop_elliptic,  # noqa: F401
+    _unit_loop_series,  # noqa: F401
     compiled_field,
     field_gradient,
     field_many,
