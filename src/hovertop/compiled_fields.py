@@ -59,6 +59,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from dataclasses import field as dc_field
 from typing import Any, TypeVar, cast
 
 import numba
@@ -915,18 +916,29 @@ class CompiledSource:
 
     source: Any
     table: FloatArray
+    _z_range: tuple[float, float] | None = dc_field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        table = np.ascontiguousarray(self.table, dtype=np.float64)
+        object.__setattr__(self, "table", table)
+        rows = table[table[:, 0] == PROFILE]
+        z_range = None
+        if rows.size:
+            z_range = (
+                float(np.max(rows[:, 4] - rows[:, 5])),
+                float(np.min(rows[:, 4] + rows[:, 5])),
+            )
+        object.__setattr__(self, "_z_range", z_range)
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("__") or name in ("source", "table"):
+        if name.startswith("__") or name in ("source", "table", "_z_range"):
             raise AttributeError(name)
         return getattr(object.__getattribute__(self, "source"), name)
 
     def _points(self, points: ArrayLike) -> FloatArray:
         pts = require_points("points", points, "R")
-        if np.any(self.table[:, 0] == PROFILE):
-            rows = self.table[self.table[:, 0] == PROFILE]
-            lo = np.max(rows[:, 4] - rows[:, 5])
-            hi = np.min(rows[:, 4] + rows[:, 5])
+        if self._z_range is not None:
+            lo, hi = self._z_range
             if np.any((pts[:, 2] < lo) | (pts[:, 2] > hi)):
                 self.source.field(pts)  # the reference says which height is outside, and why
         return pts
@@ -952,7 +964,22 @@ def compiled_source(source: Any) -> Any:
     """
     if isinstance(source, CompiledSource):
         return source
+    key = id(source)
+    cached = _CACHE.get(key)
+    if cached is not None and cached[0] is source:
+        return cached[1]
     try:
-        return CompiledSource(source, field_table(source))
+        out: Any = CompiledSource(source, field_table(source))
     except NotCompilableError:
-        return source
+        out = source
+    params = getattr(type(source), "__dataclass_params__", None)
+    if params is not None and params.frozen:  # immutable: its table cannot go stale
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = (source, out)
+    return out
+
+
+#: compiled_source's memo of frozen sources, by identity (the source is kept alive with it).
+_CACHE: dict[int, tuple[Any, Any]] = {}
+_CACHE_SIZE = 64

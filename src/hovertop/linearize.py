@@ -46,6 +46,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import root
 
 from hovertop._validation import FloatArray, require_positive, require_real
+from hovertop.compiled_fields import CompiledSource, compiled_source, field_gradient
 from hovertop.dynamics import System, field_and_gradient
 from hovertop.equilibrium import equilibrium_heights
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
@@ -110,9 +111,22 @@ class FullEquilibrium:
 
 def _force_at(system: System, r: FloatArray) -> FloatArray:
     """Net force (m0 g) on a top aligned antiparallel to the field at r (shape (3,))."""
-    H, G = field_and_gradient(system.source, r[np.newaxis, :])
-    n = -H[0] / np.linalg.norm(H[0])
-    return system.top.moment * (n @ G[0]) + system.top.mass * system.gravity
+    source = system.source
+    if isinstance(source, CompiledSource):  # one compiled point (~1 us), no array checks
+        H = np.empty(3)
+        G = np.empty((3, 3))
+        field_gradient(source.table, float(r[0]), float(r[1]), float(r[2]), H, G)
+    else:
+        Hs, Gs = field_and_gradient(source, r[np.newaxis, :])
+        H, G = Hs[0], Gs[0]
+    n = -H / np.linalg.norm(H)
+    return system.top.moment * (n @ G) + system.top.mass * system.gravity
+
+
+def _compiled(system: System) -> System:
+    """``system`` with its source's compiled form where it has one (:mod:`compiled_fields`)."""
+    source = compiled_source(system.source)
+    return system if source is system.source else replace(system, source=source)
 
 
 def full_equilibrium(system: System, guess: ArrayLike | None = None) -> FullEquilibrium:
@@ -130,6 +144,7 @@ def full_equilibrium(system: System, guess: ArrayLike | None = None) -> FullEqui
     NoEquilibriumError
         If the root finder does not converge (the tilt or the mass is too large).
     """
+    system = _compiled(system)
     guesses: list[FloatArray] = []
     if guess is not None:
         guesses.append(np.asarray(guess, dtype=float))
@@ -447,6 +462,7 @@ def numerical_spin_windows(
     top_spin = require_positive("spin_max", spin_max, "sqrt(g/R)")
     if n_scan < 3:
         raise InvalidParameterError(f"n_scan must be >= 3; got {n_scan!r}.")
+    system = _compiled(system)
     eq = equilibrium if equilibrium is not None else full_equilibrium(system)
 
     def stable_at(s: float) -> bool:
@@ -614,6 +630,7 @@ class _Statics:
     """The planar force balance at one tilt (degrees), moment in mu, gravity of System."""
 
     def __init__(self, source: object, moment: float, tilt_deg: float) -> None:
+        source = compiled_source(source)  # the kernel of compiled_fields where it has one
         self.source, self.moment, self.tilt_deg = source, moment, tilt_deg
         self.gravity = _gravity_xz(source, tilt_deg)
 
@@ -744,7 +761,7 @@ def equilibrium_branches(
     zs = np.linspace(region.z_min, region.z_max, n)
     X, Z = np.meshgrid(xs, zs)
     grid = np.column_stack([X.ravel(), Z.ravel()])
-    _check_mirror_symmetry(source, grid)
+    _check_mirror_symmetry(statics.source, grid)
     f, m = statics.f_and_mass(grid)
     f, m = f.reshape(X.shape), m.reshape(X.shape)
     seeds: list[FloatArray] = []
@@ -899,6 +916,7 @@ class _Judge:
     def __init__(
         self, source: object, shape: Top, spin: float, tilt_deg: float, fixed_inertia: bool
     ) -> None:
+        source = compiled_source(source)  # statics and linearisation on the compiled kernel
         self.source, self.shape, self.spin = source, shape, spin
         self.tilt_deg, self.fixed = tilt_deg, fixed_inertia
         self.statics = _Statics(source, shape.moment, tilt_deg)
