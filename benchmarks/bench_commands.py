@@ -1,0 +1,132 @@
+"""Benchmark: whole commands a user waits for, as a user runs them (a fresh process each time).
+
+Each command is started with ``python -m hovertop ...`` in a subprocess, in a temporary
+folder (so the figures it writes do not land in the checkout), and its wall time is measured
+from start to exit; the median of ``--repeats`` runs is reported. Numba's on-disk cache is
+whatever the environment has: run once beforehand (or look at the first of the runs) to see
+the compile time of a cold cache.
+
+Commands (``--quick``: one run each of the first two):
+
+- ``tilt --spin 10 --top-radius 0.25`` (the paper's mass window against base tilt, Sec. 5);
+- ``paper`` (every number and figure of the paper);
+- ``design examples/X.toml`` for every example file.
+
+The targets of issue 8 on the project's 2-core machine: tilt < 3 s, paper < 5 s, every
+design < 3 s. The machine's load average at the start is recorded (``load_average``): wall
+times on a shared machine are only comparable at similar load, so the median CPU time of the
+command (user + system, ``cpu_s``) is reported beside it; on an idle machine the two agree
+for these single-threaded commands.
+
+Run ``python benchmarks/bench_commands.py`` (text) or ``--json`` (one JSON object,
+``{"commands": [{"argv": [...], "wall_s": ...}, ...], ...}``).
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"  # one core: set before numpy (and its BLAS) is first imported
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import statistics  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+import _common  # noqa: E402  (benchmarks/_common.py, beside this script)
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+def commands(quick: bool) -> list[list[str]]:
+    """The argv lists (after ``hovertop``) to time."""
+    base = [["tilt", "--spin", "10", "--top-radius", "0.25"], ["paper"]]
+    designs = [["design", str(p)] for p in sorted(EXAMPLES.glob("*.toml"))]
+    if quick:
+        return [designs[0]] if designs else base[:1]
+    return base + designs
+
+
+def time_command(argv: list[str], repeats: int) -> dict[str, Any]:
+    """Median wall time (s) of ``python -m hovertop argv`` over ``repeats`` fresh processes."""
+    times: list[float] = []
+    cpu: list[float] = []
+    codes: list[int] = []
+    env = dict(os.environ)
+    src = str(ROOT / "src")
+    env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            start = time.perf_counter()
+            done = subprocess.run(
+                [sys.executable, "-m", "hovertop", *argv],
+                cwd=tmp,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                check=False,
+            )
+            times.append(time.perf_counter() - start)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+            codes.append(done.returncode)
+    shown = [a.replace(str(ROOT) + os.sep, "") for a in argv]
+    return {
+        "argv": ["hovertop", *shown],
+        "wall_s": statistics.median(times),
+        "runs_s": times,
+        "cpu_s": statistics.median(cpu),
+        "exit_codes": codes,
+    }
+
+
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--repeats",
+        type=_common.positive_int,
+        default=3,
+        help="runs of each command; the median is reported (default 3)",
+    )
+    parser.add_argument("--quick", action="store_true", help="smoke run: one run of one command")
+    parser.add_argument("--json", action="store_true", help="print only a JSON object")
+    return parser.parse_args(argv)
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    repeats = 1 if args.quick else args.repeats
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    rows = [time_command(c, repeats) for c in commands(args.quick)]
+    return {
+        "commands": rows,
+        "repeats": repeats,
+        "load_average": load,
+        "all_succeeded": all(code == 0 for r in rows for code in r["exit_codes"]),
+        "versions": _common.machine_info(),
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parse_args(argv)
+    result = run(args)
+    if args.json:
+        print(json.dumps(_common.strict_json(result), allow_nan=False))
+    else:
+        print(f"load average at start: {result['load_average']:.2f}; median of {result['repeats']}")
+        for row in result["commands"]:
+            print(f"{row['wall_s']:8.2f} s wall {row['cpu_s']:8.2f} s cpu  {' '.join(row['argv'])}")
+    return 0 if result["all_succeeded"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
