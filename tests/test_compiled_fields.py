@@ -224,3 +224,19 @@ def test_fast_path_flies_over_a_ring_like_the_reference() -> None:
     ref = simulate(system, y0, 2.0, method="reference", sample_dt=0.5, rtol=1e-11, atol=1e-13)
     assert fast.status == 0
     np.testing.assert_allclose(fast.y[-1, :3], ref.y[-1, :3], atol=1e-6)
+
+
+@pytest.mark.parametrize("name", list(SOURCES))
+def test_compiled_axial_derivatives_match_the_sources(name: str) -> None:
+    """Same on-axis formulas (recursions) as the numpy sources: rounding only, 1e-12."""
+    source = SOURCES[name]
+    heights = np.linspace(0.3, 4.0, 25)
+    compiled = compiled_source(source)
+    assert isinstance(compiled, CompiledSource)
+    for order in (0, 2, 6):
+        ref = source.axial_derivatives(heights, order)
+        got = compiled.axial_derivatives(heights, order)
+        scale = np.max(np.abs(ref), axis=1, keepdims=True)
+        assert np.max(np.abs(got - ref) / scale) < 1e-12
+    field = compiled.axial_field(0.7)
+    assert field.dH == pytest.approx(source.axial_field(0.7).dH, rel=1e-12)

@@ -67,8 +67,9 @@ import numpy as np
 import numpy.polynomial.chebyshev as cheb
 from numpy.typing import ArrayLike
 
-from hovertop._validation import FloatArray, require_points, require_positive
+from hovertop._validation import FloatArray, require_points, require_positive, require_real
 from hovertop.errors import InvalidParameterError
+from hovertop.fields.base import AxialField
 from hovertop.fields.composite import InPaperUnits, Superposition
 from hovertop.fields.dipole import PointDipole
 from hovertop.fields.loop import CurrentLoop
@@ -84,12 +85,14 @@ __all__ = [
     "ROW_WIDTH",
     "CompiledSource",
     "NotCompilableError",
+    "axial_many",
     "compiled_field",
     "compiled_source",
     "field_gradient",
     "field_many",
     "field_table",
     "is_compilable",
+    "lift_many",
     "loop_table",
     "profile_row",
 ]
@@ -585,6 +588,98 @@ def field_many(table: FloatArray, points: FloatArray, H: FloatArray, G: FloatArr
         field_gradient(table, points[i, 0], points[i, 1], points[i, 2], H[i], G[i])
 
 
+@_jit(cache=True)
+def lift_many(
+    table: FloatArray, moment: float, pts: FloatArray, u: FloatArray, H: FloatArray
+) -> None:
+    """Lift u = moment grad|H| (x and z parts) and H at the points (x, 0, z) of pts (k, 2).
+
+    The statics of a top aligned antiparallel to the field (:mod:`hovertop.linearize`):
+    writes u (k, 2), units of m0 g for ``moment`` in mu, and H (k, 3), units of H0.
+    """
+    G = np.empty((3, 3))
+    for i in range(pts.shape[0]):
+        field_gradient(table, pts[i, 0], 0.0, pts[i, 1], H[i], G)
+        norm = math.sqrt(H[i, 0] ** 2 + H[i, 1] ** 2 + H[i, 2] ** 2)
+        scale = moment / norm
+        u[i, 0] = scale * (H[i, 0] * G[0, 0] + H[i, 1] * G[1, 0] + H[i, 2] * G[2, 0])
+        u[i, 1] = scale * (H[i, 0] * G[0, 2] + H[i, 1] * G[1, 2] + H[i, 2] * G[2, 2])
+
+
+@_jit(cache=True)
+def _inverse_power_derivatives(
+    u: float, c2: float, alpha: float, order: int, d: FloatArray
+) -> None:
+    """d[k] = d^k/du^k (u^2 + c2)^(-alpha), k = 0..order (inverse_power_derivatives)."""
+    s = u * u + c2
+    d[0] = s**-alpha
+    previous = 0.0
+    for n in range(order):
+        d[n + 1] = -((2 * n + 2 * alpha) * u * d[n] + n * (n - 1 + 2 * alpha) * previous) / s
+        previous = d[n]
+
+
+@_jit(cache=True)
+def axial_many(table: FloatArray, heights: FloatArray, order: int, out: FloatArray) -> None:
+    """On-axis d^k H_z/dz^k (k = 0..order) of a table at ``heights`` into out (order + 1, n).
+
+    The formulas of the numpy sources: the loop's recursion (Eq. 18), the cylinder's
+    difference of rim loops, the dipole's Legendre recursion (``DipoleRing``) and the
+    profile's Chebyshev blocks (which hold derivatives through series_order + 1 only: the
+    caller checks). Units H0/R^k.
+    """
+    n = heights.shape[0]
+    d = np.empty(order + 3)
+    for i in range(order + 1):
+        for j in range(n):
+            out[i, j] = 0.0
+    for r in range(table.shape[0]):
+        kind = int(table[r, 0])
+        f = table[r, 1]
+        for j in range(n):
+            dz = heights[j] - table[r, 4]
+            if kind == LOOP:
+                a = table[r, 5]
+                _inverse_power_derivatives(dz / a, 1.0, 1.5, order, d)
+                scale = f
+                for k in range(order + 1):
+                    out[k, j] += scale * d[k]
+                    scale /= a
+            elif kind == CYLINDER:
+                a = table[r, 5]
+                h = table[r, 6] / a
+                u = dz / a
+                ub = u + h
+                ut = u - h
+                sb = math.sqrt(1.0 + ub * ub)
+                st = math.sqrt(1.0 + ut * ut)
+                if ub * ut > 0.0:
+                    out[0, j] += f * 0.5 * (2.0 * h * (ub + ut) / (sb * st * (ub * st + ut * sb)))
+                else:
+                    out[0, j] += f * 0.5 * (ub / sb - ut / st)
+                if order >= 1:
+                    _inverse_power_derivatives(ub, 1.0, 1.5, order - 1, d)
+                    scale = f / a
+                    for k in range(1, order + 1):
+                        out[k, j] += 0.5 * scale * d[k - 1]
+                        scale /= a
+                    _inverse_power_derivatives(ut, 1.0, 1.5, order - 1, d)
+                    scale = f / a
+                    for k in range(1, order + 1):
+                        out[k, j] -= 0.5 * scale * d[k - 1]
+                        scale /= a
+            elif kind == DIPOLE:
+                c2 = table[r, 2] ** 2 + table[r, 3] ** 2
+                _inverse_power_derivatives(dz, c2, 0.5, order + 2, d)
+                for k in range(order + 1):
+                    out[k, j] += f * d[k + 2]
+            else:  # PROFILE
+                x = (heights[j] - table[r, 4]) / table[r, 5]
+                inside = -1.0 - 1e-12 <= x <= 1.0 + 1e-12
+                for k in range(order + 1):
+                    out[k, j] += _chebyshev_block(table[r], k, x) if inside else math.nan
+
+
 # --------------------------------------------------------------------------------------------
 # Tables from sources
 # --------------------------------------------------------------------------------------------
@@ -917,6 +1012,7 @@ class CompiledSource:
     source: Any
     table: FloatArray
     _z_range: tuple[float, float] | None = dc_field(init=False, repr=False)
+    _max_order: int = dc_field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         table = np.ascontiguousarray(self.table, dtype=np.float64)
@@ -929,6 +1025,12 @@ class CompiledSource:
                 float(np.min(rows[:, 4] + rows[:, 5])),
             )
         object.__setattr__(self, "_z_range", z_range)
+        # on-axis derivatives: a profile holds series_order + 1; a source with no
+        # axial_derivatives of its own (a dipole ring is not axisymmetric) gets none
+        max_order = int(np.min(rows[:, 6])) + 1 if rows.size else 64
+        if not callable(getattr(self.source, "axial_derivatives", None)):
+            max_order = -1
+        object.__setattr__(self, "_max_order", max_order)
 
     def __getattr__(self, name: str) -> Any:
         if name.startswith("__") or name in ("source", "table", "_z_range"):
@@ -954,6 +1056,35 @@ class CompiledSource:
     def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """``field`` and ``gradient`` from one pass of the kernel."""
         return _evaluate(self.table, self._points(points))
+
+    def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
+        """On-axis ``d^k H_z/dz^k``, k = 0..order; shape (order + 1, n), units of H0/R^k.
+
+        Compiled; the wrapped source answers where the table cannot (a profile asked for
+        more derivatives than it holds, heights outside a profile's interval, bad input).
+        """
+        z = np.atleast_1d(np.asarray(heights, dtype=np.float64)).ravel()
+        if (
+            not isinstance(order, int)
+            or isinstance(order, bool)
+            or order < 0
+            or order > self._max_order
+            or not np.all(np.isfinite(z))
+            or (
+                self._z_range is not None
+                and np.any((z < self._z_range[0]) | (z > self._z_range[1]))
+            )
+        ):
+            return np.asarray(self.source.axial_derivatives(heights, order), dtype=np.float64)
+        out = np.empty((order + 1, z.size))
+        axial_many(self.table, np.ascontiguousarray(z), order, out)
+        return out
+
+    def axial_field(self, height: float) -> AxialField:
+        """H, H', H'' on the axis at ``height`` (units of R): the paper's Eq. (2) inputs."""
+        h = require_real("height", height, "R")
+        H, dH, d2H = self.axial_derivatives([h], 2)[:, 0]
+        return AxialField(H=float(H), dH=float(dH), d2H=float(d2H))
 
 
 def compiled_source(source: Any) -> Any:

@@ -63,6 +63,7 @@ from typing import Any
 import numpy as np
 
 from hovertop.adiabatic import adiabatic_frequencies
+from hovertop.compiled_fields import compiled_source
 from hovertop.equilibrium import equilibrium_heights, heights_of, lift, maximum_lift
 from hovertop.errors import HovertopError, InvalidParameterError, NoEquilibriumError
 from hovertop.fields.composite import Superposition
@@ -768,7 +769,9 @@ def _grams_per_m0(s: Scales) -> float:
 def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI)."""
     s = _scales(design)
-    source = base.in_paper_units(s)
+    # the compiled field table where the base has one (every axisymmetric base): the statics,
+    # windows and linearisation below then run on compiled_fields' kernels
+    source = compiled_source(base.in_paper_units(s))
     t = _dimensionless_top(top, s)
     span = None  # the source's own heights (a measured profile) or the default range
     try:

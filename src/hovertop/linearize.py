@@ -46,7 +46,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import root
 
 from hovertop._validation import FloatArray, require_positive, require_real
-from hovertop.compiled_fields import CompiledSource, compiled_source, field_gradient
+from hovertop.compiled_fields import CompiledSource, compiled_source, field_gradient, lift_many
 from hovertop.dynamics import System, field_and_gradient
 from hovertop.equilibrium import equilibrium_heights
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
@@ -601,6 +601,11 @@ class EquilibriumBranch:
 
 def _lift(source: object, moment: float, pts: FloatArray) -> tuple[FloatArray, FloatArray]:
     """u = moment grad|H| (k, 2: x and z parts, units of m0 g) and H (k, 3) at (x, 0, z)."""
+    if isinstance(source, CompiledSource):  # one compiled pass, no temporaries
+        u = np.empty((len(pts), 2))
+        Hc = np.empty((len(pts), 3))
+        lift_many(source.table, float(moment), np.ascontiguousarray(pts, dtype=np.float64), u, Hc)
+        return u, Hc
     points = np.column_stack([pts[:, 0], np.zeros(len(pts)), pts[:, 1]])
     H, G = field_and_gradient(source, points)  # type: ignore[arg-type]
     grad_abs = np.einsum("ki,kij->kj", H / np.linalg.norm(H, axis=1, keepdims=True), G)
