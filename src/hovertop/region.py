@@ -159,6 +159,33 @@ def _bisect_boundary(indicator: Callable[[float], bool], inside: float, outside:
     return float(0.5 * (inside + outside))
 
 
+#: Multisection of a boundary: points per round and rounds (32^-11 of a 5e-4 R cell is below
+#: the rounding of a height, as the 60 bisections are; one vectorised call per round).
+_SECTIONS = 32
+_SECTION_ROUNDS = 11
+
+
+def _multisect_boundary(
+    indicator: Callable[[FloatArray], np.ndarray], inside: float, outside: float
+) -> float:
+    """:func:`_bisect_boundary` with ``_SECTIONS - 1`` points judged at once per round.
+
+    The bracket shrinks to the first change of ``indicator`` seen from ``inside``.
+    """
+    fractions = np.arange(1, _SECTIONS) / _SECTIONS
+    for _ in range(_SECTION_ROUNDS):
+        pts = inside + (outside - inside) * fractions
+        flags = np.asarray(indicator(pts), dtype=bool)
+        if flags.all():
+            inside = float(pts[-1])
+            continue
+        k = int(np.argmin(flags))  # first point where it fails
+        outside = float(pts[k])
+        if k > 0:
+            inside = float(pts[k - 1])
+    return float(0.5 * (inside + outside))
+
+
 @dataclass(frozen=True, slots=True)
 class CriticalHeights:
     """The heights that shape the stability region (Sec. 3, Fig. 4), units of R.
@@ -229,15 +256,15 @@ def height_windows(source: AxisymmetricSource, top: Top | FixedInertia) -> tuple
     stable[0] = False  # H'' = 0 exactly at h_min: marginal
     windows: list[Window] = []
 
-    def exists(h: float) -> bool:
-        return bool(stability_region(source, top, [h]).stable[0])
+    def exists(h: FloatArray) -> np.ndarray:
+        return stability_region(source, top, h).stable
 
     start: float | None = None
     for i in range(1, grid.size):
         if stable[i] and not stable[i - 1]:
-            start = h_min if i == 1 else _bisect_boundary(exists, grid[i], grid[i - 1])
+            start = h_min if i == 1 else _multisect_boundary(exists, grid[i], grid[i - 1])
         if not stable[i] and stable[i - 1] and start is not None:
-            end = _bisect_boundary(exists, grid[i - 1], grid[i])
+            end = _multisect_boundary(exists, grid[i - 1], grid[i])
             windows.append(Window(float(start), float(end), quantity="height", unit="R"))
             start = None
     if start is not None:
