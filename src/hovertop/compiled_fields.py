@@ -835,9 +835,9 @@ def _paper_rows(source: object) -> list[FloatArray]:
             source.source, scales.factor(Quantity.LENGTH), scales.factor(Quantity.FIELD)
         )
     if isinstance(source, Superposition) or hasattr(source, "sources"):
-        return [r for member in source.sources for r in _paper_rows(member)]  # type: ignore[attr-defined]
+        return [r for member in source.sources for r in _paper_rows(member)]
     if hasattr(source, "loops"):
-        return [_row(LOOP, c, z0, a) for a, z0, c in (_loop_row(item) for item in source.loops)]  # type: ignore[attr-defined]
+        return [_row(LOOP, c, z0, a) for a, z0, c in (_loop_row(item) for item in source.loops)]
     raise NotCompilableError(_NOT_COMPILABLE.format(got=_describe(source)))
 
 
