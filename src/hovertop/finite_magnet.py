@@ -44,6 +44,7 @@ Eqs. (3)-(4) (force and torque on the point dipole), Eq. (16) (the secular equat
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -169,8 +170,8 @@ class FiniteMagnet:
         """
         n_phi = self.azimuthal_order if azimuthal_order is None else azimuthal_order
         a, b, t = self.inner_radius, self.outer_radius, self.thickness
-        xr, wr = np.polynomial.legendre.leggauss(self.radial_order)
-        xz, wz = np.polynomial.legendre.leggauss(self.axial_order)
+        xr, wr = _gauss_legendre(self.radial_order)
+        xz, wz = _gauss_legendre(self.axial_order)
         rho = a + (b - a) * (xr + 1.0) / 2.0
         zeta = self.offset + t * xz / 2.0
         phi = 2.0 * np.pi * (np.arange(n_phi) + 0.5) / n_phi
@@ -192,6 +193,16 @@ class FiniteMagnet:
             axial_order=1,
             azimuthal_order=1,
         )
+
+
+@functools.lru_cache(maxsize=32)
+def _gauss_legendre(order: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] (numpy's ``leggauss``), computed once per
+    order (the statics ask for the same few orders thousands of times)."""
+    x, w = np.polynomial.legendre.leggauss(order)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
 
 
 def _rotations(axes: FloatArray) -> FloatArray:
