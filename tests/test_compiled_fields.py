@@ -240,3 +240,41 @@ def test_compiled_axial_derivatives_match_the_sources(name: str) -> None:
         assert np.max(np.abs(got - ref) / scale) < 1e-12
     field = compiled.axial_field(0.7)
     assert field.dH == pytest.approx(source.axial_field(0.7).dH, rel=1e-12)
+
+
+class _Hidden:
+    """The same source with its type hidden from compiled_fields: the numpy reference path."""
+
+    def __init__(self, source: object) -> None:
+        self._source = source
+
+    def field(self, points: np.ndarray) -> np.ndarray:
+        return self._source.field(points)  # type: ignore[attr-defined, no-any-return]
+
+    def gradient(self, points: np.ndarray) -> np.ndarray:
+        return self._source.gradient(points)  # type: ignore[attr-defined, no-any-return]
+
+    def axial_derivatives(self, heights: np.ndarray, order: int = 2) -> np.ndarray:
+        return self._source.axial_derivatives(heights, order)  # type: ignore[attr-defined, no-any-return]
+
+    def axial_field(self, height: float) -> object:
+        return self._source.axial_field(height)  # type: ignore[attr-defined]
+
+
+def test_compiled_statics_equal_the_reference_statics() -> None:
+    """Tilted equilibrium and mass window on the compiled table and on the numpy loop.
+
+    The kernels agree to ~1e-14; the root finder (force tol 1e-14) and the window's edge
+    search (rtol 1e-9) then agree to well within 1e-9 (the issue's bound for the change).
+    """
+    from hovertop.linearize import mass_window_at_spin
+
+    loop = CurrentLoop()
+    disk = Top(mass=0.84, I1=0.84 * 0.25**2 / 4, I3=0.84 * 0.25**2 / 2)
+    fast = full_equilibrium(System(loop, disk, 0.3))
+    slow = full_equilibrium(System(_Hidden(loop), disk, 0.3))  # type: ignore[arg-type]
+    np.testing.assert_allclose(fast.position, slow.position, rtol=0, atol=1e-11)
+    row_fast = mass_window_at_spin(loop, disk, 10.0, 0.2)
+    row_slow = mass_window_at_spin(_Hidden(loop), disk, 10.0, 0.2)
+    assert row_fast.mass_min == pytest.approx(row_slow.mass_min, rel=1e-9)
+    assert row_fast.mass_max == pytest.approx(row_slow.mass_max, rel=1e-9)
