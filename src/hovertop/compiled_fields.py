@@ -488,37 +488,6 @@ def _profile(
 # --------------------------------------------------------------------------------------------
 
 
-@_jit(cache=True, inline="always")
-def _add_axisymmetric(
-    u: tuple[float, float, float, float, float, float],
-    f: float,
-    g: float,
-    rho: float,
-    c: float,
-    s: float,
-    H: FloatArray,
-    G: FloatArray,
-) -> None:
-    """Add f * (field) and g * (derivatives) of a cylindrical 6-tuple, in Cartesian form."""
-    Hz = f * u[0]
-    b = g * u[1]
-    a = g * u[2]
-    hrz = g * u[3]
-    hzr = g * u[4]
-    H_rho = f * u[1] * rho
-    H[0] += H_rho * c
-    H[1] += H_rho * s
-    H[2] += Hz
-    G[0, 0] += a * c * c + b * s * s
-    G[0, 1] += (a - b) * c * s
-    G[1, 1] += a * s * s + b * c * c
-    G[0, 2] += hrz * c
-    G[1, 2] += hrz * s
-    G[2, 0] += hzr * c
-    G[2, 1] += hzr * s
-    G[2, 2] += g * u[5]
-
-
 @_jit(cache=True)
 def field_gradient(
     table: FloatArray, x: float, y: float, z: float, H: FloatArray, G: FloatArray
@@ -528,10 +497,34 @@ def field_gradient(
     ``table`` is a :func:`field_table` (paper units). Writes into ``H`` (units of H0) and
     ``G`` (units of H0/R); G is symmetric (curl H = 0 outside the sources).
     """
-    for i in range(3):
-        H[i] = 0.0
-        for j in range(3):
-            G[i, j] = 0.0
+    # rows on the z axis (every axisymmetric source built here): cylindrical sums, one
+    # conversion to Cartesian at the end (as the loop kernel always did); dipoles and
+    # primitives on their own axes add Cartesian parts (ex_*); H and G are written once
+    rho0 = math.sqrt(x * x + y * y)
+    if rho0 > 0.0:
+        c0 = x / rho0
+        s0 = y / rho0
+    else:
+        c0 = 1.0
+        s0 = 0.0
+    Hz = 0.0
+    H_rho = 0.0
+    b = 0.0  # H_rho / rho
+    a = 0.0  # dH_rho / drho
+    hrz = 0.0  # dH_rho / dz
+    hzr = 0.0  # dH_z / drho
+    hzz = 0.0  # dH_z / dz
+    ex_h0 = 0.0
+    ex_h1 = 0.0
+    ex_h2 = 0.0
+    ex_00 = 0.0
+    ex_01 = 0.0
+    ex_11 = 0.0
+    ex_02 = 0.0
+    ex_12 = 0.0
+    ex_20 = 0.0
+    ex_21 = 0.0
+    ex_22 = 0.0
     for r in range(table.shape[0]):
         kind = int(table[r, 0])
         f = table[r, 1]
@@ -544,41 +537,79 @@ def field_gradient(
             inv_r2 = 1.0 / r2
             inv_r3 = inv_r2 / math.sqrt(r2)
             k3 = 3.0 * dz * inv_r2
-            H[0] += f * k3 * dx * inv_r3
-            H[1] += f * k3 * dy * inv_r3
-            H[2] += f * (k3 * dz - 1.0) * inv_r3
+            ex_h0 += f * k3 * dx * inv_r3
+            ex_h1 += f * k3 * dy * inv_r3
+            ex_h2 += f * (k3 * dz - 1.0) * inv_r3
             w = 3.0 * f * inv_r3 * inv_r2
             five = 5.0 * dz * inv_r2
-            rv0, rv1, rv2 = dx, dy, dz
             # G_ij = w (e_z,i r_j + r_i e_z,j + dz delta_ij - 5 dz r_i r_j / r^2)
-            G[0, 0] += w * (dz - five * rv0 * rv0)
-            G[0, 1] += w * (-five * rv0 * rv1)
-            G[1, 1] += w * (dz - five * rv1 * rv1)
-            G[0, 2] += w * (rv0 - five * rv0 * rv2)
-            G[1, 2] += w * (rv1 - five * rv1 * rv2)
-            G[2, 0] += w * (rv0 - five * rv2 * rv0)
-            G[2, 1] += w * (rv1 - five * rv2 * rv1)
-            G[2, 2] += w * (3.0 * dz - five * rv2 * rv2)
+            ex_00 += w * (dz - five * dx * dx)
+            ex_01 += w * (-five * dx * dy)
+            ex_11 += w * (dz - five * dy * dy)
+            ex_02 += w * (dx - five * dx * dz)
+            ex_12 += w * (dy - five * dy * dz)
+            ex_20 += w * (dx - five * dz * dx)
+            ex_21 += w * (dy - five * dz * dy)
+            ex_22 += w * (3.0 * dz - five * dz * dz)
             continue
-        rho = math.sqrt(dx * dx + dy * dy)
-        if rho > 0.0:
-            c = dx / rho
-            s = dy / rho
-        else:
-            c = 1.0
-            s = 0.0
+        on_axis = table[r, 2] == 0.0 and table[r, 3] == 0.0
+        rho = rho0 if on_axis else math.sqrt(dx * dx + dy * dy)
         if kind == LOOP:
             radius = table[r, 5]
             u = _unit_loop(rho / radius, dz / radius)
-            _add_axisymmetric(u, f, f / radius, rho / radius, c, s, H, G)
+            g = f / radius
+            rho_u = rho / radius
         elif kind == CYLINDER:
             radius = table[r, 5]
             u = _unit_cylinder(rho / radius, dz / radius, table[r, 6] / radius)
-            _add_axisymmetric(u, f, f / radius, rho / radius, c, s, H, G)
+            g = f / radius
+            rho_u = rho / radius
         else:  # PROFILE: derivatives already in H0/R^k
             u = _profile(table[r], rho, z)
-            _add_axisymmetric(u, 1.0, 1.0, rho, c, s, H, G)
+            f = 1.0
+            g = 1.0
+            rho_u = rho
+        if on_axis:
+            Hz += f * u[0]
+            H_rho += f * u[1] * rho_u
+            b += g * u[1]
+            a += g * u[2]
+            hrz += g * u[3]
+            hzr += g * u[4]
+            hzz += g * u[5]
+        else:  # an axisymmetric primitive on its own vertical axis
+            if rho > 0.0:
+                c = dx / rho
+                s = dy / rho
+            else:
+                c = 1.0
+                s = 0.0
+            hr = f * u[1] * rho_u
+            bb = g * u[1]
+            aa = g * u[2]
+            ex_h0 += hr * c
+            ex_h1 += hr * s
+            ex_h2 += f * u[0]
+            ex_00 += aa * c * c + bb * s * s
+            ex_01 += (aa - bb) * c * s
+            ex_11 += aa * s * s + bb * c * c
+            ex_02 += g * u[3] * c
+            ex_12 += g * u[3] * s
+            ex_20 += g * u[4] * c
+            ex_21 += g * u[4] * s
+            ex_22 += g * u[5]
+    H[0] = H_rho * c0 + ex_h0
+    H[1] = H_rho * s0 + ex_h1
+    H[2] = Hz + ex_h2
+    G[0, 0] = a * c0 * c0 + b * s0 * s0 + ex_00
+    G[0, 1] = (a - b) * c0 * s0 + ex_01
     G[1, 0] = G[0, 1]
+    G[1, 1] = a * s0 * s0 + b * c0 * c0 + ex_11
+    G[0, 2] = hrz * c0 + ex_02
+    G[1, 2] = hrz * s0 + ex_12
+    G[2, 0] = hzr * c0 + ex_20
+    G[2, 1] = hzr * s0 + ex_21
+    G[2, 2] = hzz + ex_22
 
 
 @_jit(cache=True)
