@@ -84,11 +84,11 @@ class Solver:
         """Why this solver cannot fly ``system`` (None when it can)."""
         if self.name != "fast":
             return None
-        from hovertop.fastpath import loop_table
+        from hovertop.compiled_fields import field_table
 
         try:
-            loop_table(system.source)
-        except InvalidParameterError as exc:
+            field_table(system.source)
+        except InvalidParameterError as exc:  # NotCompilableError: tilted or not axisymmetric
             return str(exc)
         return None
 
