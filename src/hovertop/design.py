@@ -1461,6 +1461,8 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         "mass_after_g": top.mass_kg * 1e3 + n_washers * washer_g,
         "window_middle_g": middle_g,
     }
+    say("gentle launch from a rising plate")
+    doc.update(_launch_window(design, hover, shape))
     say("temperature")
     doc["temperature"] = _temperature(design, hover)
     doc["temperature_margin_K"] = {
@@ -1549,6 +1551,42 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         doc=doc,
         figures={"hover": hover, "mass_window": mw, "scales": s},
     )
+
+
+def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -> dict[str, Any]:
+    """``launch_mass_window_g`` ([lo, hi] g or None) and ``launch`` (details): the masses a
+    gentle launch from a rising plate delivers into a stable hover (issue 9)."""
+    from hovertop.launch import GENTLE_LAUNCH, capture_criterion, launch_mass_window
+
+    s: Scales = hover["scales"]
+    to_g = _grams_per_m0(s)
+    speed_m_s = s.to_si(Quantity.LENGTH, GENTLE_LAUNCH) * s.omega0  # sqrt(g R) in m/s
+    info: dict[str, Any] = {"plate_speed_m_s": speed_m_s}
+    if not design.axisymmetric:
+        info["note"] = "not computed: the escape saddle is searched for axisymmetric bases only"
+        return {"launch_mass_window_g": None, "launch": info}
+    try:
+        window = launch_mass_window(hover["source"], shape, GENTLE_LAUNCH)
+        crit = capture_criterion(hover["source"], hover["top"], GENTLE_LAUNCH, hover["height"])
+    except HovertopError as exc:
+        info["error"] = _plain(str(exc))
+        return {"launch_mass_window_g": None, "launch": info}
+    energy_mJ = s.to_si(Quantity.ENERGY, 1.0) * 1e3
+    info.update(
+        mass_tolerance_percent=window.tolerance_percent,
+        h_max_m=window.h_max * s.length_m,
+        release_height_m=crit.release_height * s.length_m,
+        escape_barrier_mJ=crit.barrier * energy_mJ,
+        carried_energy_mJ=crit.carried_energy * energy_mJ,
+        captured=crit.captured,
+        note="a gentle launch: the plate raised slowly on the axis; the top is captured when "
+        "the energy carried from the release stays below the escape saddle of "
+        "E_eff = m g z + mu |B| (hovertop.launch)",
+    )
+    return {
+        "launch_mass_window_g": [window.mass_min * to_g, window.mass_max * to_g],
+        "launch": info,
+    }
 
 
 def _below_trap_masked(branch: np.ndarray, windows: np.ndarray) -> np.ndarray:

@@ -21,6 +21,12 @@ from hovertop.adiabatic import lateral_stability_limit
 from hovertop.equilibrium import equilibrium_mass, maximum_lift
 from hovertop.fields.base import AxialField
 from hovertop.fields.loop import CurrentLoop
+from hovertop.launch import (
+    GENTLE_LAUNCH,
+    capture_criterion,
+    confirming_flights,
+    launch_mass_window,
+)
 from hovertop.linearize import closing_tilt_analysis
 from hovertop.plots import ModeCurves
 from hovertop.region import (
@@ -168,6 +174,81 @@ def _tilt_row(loop: CurrentLoop, shape: Top) -> tuple[float | None, str]:
     return closing.tilt_deg, reason
 
 
+#: Spin of the confirming launch flights (inside the window at every height they use).
+LAUNCH_SPIN = 12.0
+#: The paper's experimental tolerance (Sec. 3: "Experimentally the tolerance is only about 1%").
+PAPER_EXPERIMENTAL_TOLERANCE = 1.0
+
+
+def _launch_rows(loop: CurrentLoop, shape: Top, a_txt: str) -> list[PaperRow]:
+    """Rows of a gentle launch (issue 9): window, release height, barrier, confirming flights."""
+    window = launch_mass_window(loop, shape, GENTLE_LAUNCH)
+    crit = capture_criterion(loop, paper_top(FIG2_HEIGHT, loop), GENTLE_LAUNCH)
+    # a handful of full flights on either side of the criterion's lower mass edge (the upper
+    # edge is the heaviest mass that hovers at all): 0.3 % inside and 0.3 % outside
+    masses = (window.mass_min * 1.003, window.mass_min * 0.997)
+    flights = confirming_flights(loop, shape, masses, LAUNCH_SPIN, GENTLE_LAUNCH)
+    flown = "; ".join(
+        f"m = {m:.4f} m0: criterion {'captures' if v else 'loses'}, flight {o}"
+        for m, v, o in flights
+    )
+    gentle = (
+        f"gentle launch (plate at {GENTLE_LAUNCH:g} sqrt(gR), on the axis, {a_txt}) delivers "
+        "into a stable hover: the energy carried from the release (lift = weight below the "
+        "trap) stays below the escape saddle of E_eff (Eq. 1)"
+    )
+    return [
+        PaperRow(
+            "launch_mass_min",
+            None,
+            window.mass_min,
+            "m0",
+            f"lightest mass a {gentle}",
+            f"paper: masses below 0.818 m0 are 'difficult to access'; full flights: {flown}",
+        ),
+        PaperRow(
+            "launch_mass_max",
+            None,
+            window.mass_max,
+            "m0",
+            "heaviest mass a gentle launch delivers into a stable hover (the heaviest that hovers)",
+        ),
+        PaperRow(
+            "launch_mass_tolerance_percent",
+            PAPER_EXPERIMENTAL_TOLERANCE,
+            window.tolerance_percent,
+            "%",
+            "100 (m_max - m_min)/m_max over the masses a gentle launch captures",
+            "paper: 'experimentally ... only about 1 %' against the theoretical '≃ 7 %' "
+            "(mass_tolerance_percent); the launch's finite energy closes most of the gap",
+        ),
+        PaperRow(
+            "launch_h_max",
+            None,
+            window.h_max,
+            "R",
+            "highest hover height a gentle launch reaches (the lightest mass it captures)",
+        ),
+        PaperRow(
+            "launch_release_height",
+            None,
+            crit.release_height,
+            "R",
+            f"where the rising plate lets go of the top that hovers at h = {FIG2_HEIGHT:g} R "
+            "(lower root of mu H' = m g)",
+        ),
+        PaperRow(
+            "launch_escape_barrier",
+            None,
+            crit.barrier,
+            "m0 g R",
+            f"saddle of E_eff = m g z + mu |H| above the hover point h = {FIG2_HEIGHT:g} R, at "
+            f"rho = {crit.saddle_rho:.3f} R, z = {crit.saddle_z:.3f} R (a gentle launch "
+            f"carries {crit.carried_energy:.3g} m0 g R)",
+        ),
+    ]
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
@@ -297,6 +378,7 @@ def paper_rows(loop: CurrentLoop | None = None, *, with_tilt: bool = True) -> li
             "paper: 'goes to zero for a tilt of about 0.45 degrees', with no spin, top or "
             f"method given; hovertop: {tilt_reason}",
         ),
+        *_launch_rows(loop, shape, a_txt),
     ]
 
 
