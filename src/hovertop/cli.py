@@ -1325,6 +1325,218 @@ def _cmd_design(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------------------------
+# hovertop capture (issue 9): Monte Carlo of launches from a rising plate
+# --------------------------------------------------------------------------------------------
+
+
+def _count_of(name: str, low: int, high: int) -> Callable[[str], int]:
+    """An argparse ``type=``: an integer in [low, high]."""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(
+                f"must be an integer in [{low}, {high}]; got {_typed(text)}"
+            )
+        return value
+
+    convert.__name__ = name
+    return convert
+
+
+def _add_capture_parser(sub: Any) -> None:
+    cp = sub.add_parser(
+        "capture",
+        help="launch from a rising plate: capture probability over masses and spins (issue 9)",
+        description=(
+            "Monte Carlo of launches from a slowly rising plate (hovertop.launch): masses across "
+            "the stable mass window, spins, lateral offsets and kicks, axis tilts and plate "
+            "speeds drawn uniformly; each launch is a full nonlinear flight on the fast path, "
+            "classified captured / escaped / fell / flipped, with Wilson 95 % intervals, and "
+            "compared with the energy criterion (carried energy below the escape saddle of "
+            "E_eff, Eq. 1). Without FILE: the paper's loop and disk top (units of R, m0, "
+            "sqrt(g/R)); with a design FILE.toml whose base is made of coils: grams and rpm. "
+            "About 0.1-0.3 s per launch."
+        ),
+    )
+    cp.add_argument("file", nargs="?", metavar="DESIGN.toml", help="a design (coil bases)")
+    cp.add_argument(
+        "--samples",
+        type=_count_of("samples", 1, 1_000_000),
+        default=200,
+        help="launches (1 to 1e6; default %(default)s)",
+    )
+    cp.add_argument(
+        "--seed",
+        type=_count_of("seed", 0, 2**63 - 1),
+        default=0,
+        help="seed of the random draws (integer >= 0; default %(default)s)",
+    )
+    cp.add_argument(
+        "--top-radius",
+        type=_RADIUS,
+        default=None,
+        help="loop mode: disk top radius a, units of R (default 0.25, the paper's)",
+    )
+    cp.add_argument("--plot", metavar="FILE", help="write the capture-probability figure (PNG)")
+    cp.add_argument("--json", action="store_true", help="print JSON instead of text")
+    cp.set_defaults(func=_cmd_capture)
+
+
+def _cmd_capture(args: argparse.Namespace) -> int:
+    from hovertop.launch import SampleRanges, capture_study, launch_mass_window
+    from hovertop.region import FixedInertia, mass_window
+    from hovertop.top import Top
+    from hovertop.units import Quantity, rad_per_s_to_rpm
+
+    if args.plot:
+        plot_path = Path(args.plot)
+        if plot_path.is_dir() or not (plot_path.parent.exists() or str(plot_path.parent) == ""):
+            raise InvalidParameterError(
+                f"--plot must be a file in an existing folder; got {args.plot!r}."
+            )
+    if args.file is None:
+        from hovertop.fields.loop import CurrentLoop
+
+        source: Any = CurrentLoop()
+        flight_source: Any = None
+        radius = 0.25 if args.top_radius is None else args.top_radius
+        shape: Any = Top.disk(mass=1.0, radius=radius)
+        window = mass_window(source, shape)
+        spins = (5.0, 25.0)
+        mass_unit, spin_unit, to_mass, to_spin = "m0", "sqrt(g/R)", 1.0, 1.0
+        what = f"paper's loop, disk top a = {radius:g} R"
+    else:
+        if args.top_radius is not None:
+            raise InvalidParameterError(
+                "--top-radius is for loop mode (no FILE); the design file gives the top."
+            )
+        from hovertop.design import launch_inputs, load_design
+
+        inputs = launch_inputs(load_design(args.file))
+        if inputs.flight_source is None:
+            raise InvalidParameterError(
+                f"capture needs a base made of coils ([[base.magnet]] type = \"coil\"), whose "
+                f"field the fast path computes; {args.file!r} has other magnets."
+            )
+        if inputs.spin_window is None:
+            raise InvalidParameterError(
+                f"the design {args.file!r} has no stable spin at its hover height: nothing to "
+                "capture."
+            )
+        source, flight_source = inputs.source, inputs.flight_source
+        shape = FixedInertia(inputs.top)
+        window = inputs.mass_window
+        lo, hi = inputs.spin_window
+        spins = (0.7 * lo, 1.2 * hi if math.isfinite(hi) else 3.0 * lo)
+        s = inputs.scales
+        mass_unit, spin_unit = "g", "rpm"
+        to_mass = s.to_si(Quantity.MASS, 1.0) * 1e3
+        to_spin = rad_per_s_to_rpm(s.to_si(Quantity.FREQUENCY, 1.0))
+        what = f"design {args.file}"
+    ranges = SampleRanges(mass=(window.lower, window.upper), spin=spins)
+    print(
+        f"[hovertop capture] {args.samples} launches, {what} ...", file=sys.stderr, flush=True
+    )
+    study = capture_study(
+        source, shape, ranges, args.samples, args.seed, flight_source=flight_source
+    )
+    try:
+        gentle = launch_mass_window(source, shape)
+        gentle_doc: Any = [gentle.mass_min * to_mass, gentle.mass_max * to_mass]
+    except HovertopError:
+        gentle_doc = None
+    by_mass = study.binned("mass")
+    by_spin = study.binned("spin")
+
+    def rows(binned: dict[str, Any], key: str, factor: float) -> list[dict[str, Any]]:
+        return [
+            {
+                key: float(c) * factor,
+                "probability": float(p) if math.isfinite(p) else None,
+                "low": float(a),
+                "high": float(b),
+                "count": int(n),
+            }
+            for c, p, a, b, n in zip(
+                binned["centres"],
+                binned["probability"],
+                binned["low"],
+                binned["high"],
+                binned["count"],
+                strict=True,
+            )
+        ]
+
+    mass_key = f"mass_{mass_unit}"
+    spin_key = "spin_rpm" if spin_unit == "rpm" else "spin_sqrt_g_over_R"
+    doc: dict[str, Any] = {
+        "case": what,
+        "samples": args.samples,
+        "seed": args.seed,
+        "counts": study.counts(),
+        "shares": study.shares(),
+        "confidence": study.confidence,
+        "criterion_agreement": study.agreement(),
+        f"gentle_launch_mass_window_{mass_unit}": gentle_doc,
+        f"capture_probability_vs_{mass_key}": rows(by_mass, mass_key, to_mass),
+        f"capture_probability_vs_{spin_key}": rows(by_spin, spin_key, to_spin),
+        "ranges": {
+            f"{mass_key}": [ranges.mass[0] * to_mass, ranges.mass[1] * to_mass],
+            f"{spin_key}": [ranges.spin[0] * to_spin, ranges.spin[1] * to_spin],
+            "offset_R": list(ranges.offset),
+            "lateral_velocity_sqrt_gR": list(ranges.lateral_velocity),
+            "tilt_deg": list(ranges.tilt_deg),
+            "plate_speed_sqrt_gR": list(ranges.plate_speed),
+        },
+        "t_end_sqrt_R_over_g": study.t_end,
+    }
+    if args.plot:
+        from hovertop import plots
+
+        fig = plots.plot_capture_probability(
+            by_mass, by_spin, mass_unit=mass_unit, spin_unit=spin_unit,
+            mass_factor=to_mass, spin_factor=to_spin,
+            gentle_window=gentle_doc,
+        )
+        plots.save(fig, str(args.plot))
+        doc["plot"] = str(args.plot)
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2))
+        return 0
+    print(f"capture study: {what}, {args.samples} launches (seed {args.seed})")
+    for name, share in doc["shares"].items():
+        print(
+            f"  {name:9s} {doc['counts'][name]:6d}  {100 * share['share']:6.2f} %  "
+            f"(95 % CI {100 * share['low']:.2f} to {100 * share['high']:.2f} %)"
+        )
+    agree = doc["criterion_agreement"]
+    print(
+        "  criterion vs flights: both captured {both_captured}, both lost {both_lost}, "
+        "criterion only {criterion_only}, flight only {flight_only}".format(**agree)
+    )
+    if gentle_doc is not None:
+        print(
+            f"  gentle launch (criterion): masses {gentle_doc[0]:.4g} to {gentle_doc[1]:.4g} "
+            f"{mass_unit} are caught"
+        )
+    print(f"  capture probability against mass ({mass_unit}):")
+    for r in doc[f"capture_probability_vs_{mass_key}"]:
+        p = "—" if r["probability"] is None else f"{100 * r['probability']:.0f} %"
+        print(f"    {r[mass_key]:10.4g}  {p:>5s}  [{100 * r['low']:.0f}, {100 * r['high']:.0f}] %  n={r['count']}")
+    print(f"  capture probability against spin ({spin_unit}):")
+    for r in doc[f"capture_probability_vs_{spin_key}"]:
+        p = "—" if r["probability"] is None else f"{100 * r['probability']:.0f} %"
+        print(f"    {r[spin_key]:10.4g}  {p:>5s}  [{100 * r['low']:.0f}, {100 * r['high']:.0f}] %  n={r['count']}")
+    if args.plot:
+        print(f"  wrote {args.plot}")
+    return 0
+
+
 def _rpm_windows(windows_rad_s: Sequence[Sequence[float]]) -> str:
     """'934-2247 rpm (97.8-235.3 rad/s)' for each window, or 'none'."""
     parts = []
@@ -1400,6 +1612,13 @@ def _design_lines(doc: dict[str, Any]) -> list[str]:
         f"  mass window: {lo_g:.3f} to {hi_g:.3f} g (tolerance "
         f"{doc['mass_tolerance_percent']:.2f} %, Eq. 19)"
     )
+    if doc.get("launch_mass_window_g"):
+        lo_l, hi_l = doc["launch_mass_window_g"]
+        out.append(
+            f"  gentle launch (plate at {1e3 * doc['launch']['plate_speed_m_s']:.3g} mm/s): "
+            f"{lo_l:.3f} to {hi_l:.3f} g are caught (tolerance "
+            f"{doc['launch']['mass_tolerance_percent']:.2f} %)"
+        )
     if wash["advice"] == "no change":
         out.append(
             "  ballast: none needed (the top is within half a washer of the mass window's "
@@ -1813,6 +2032,8 @@ def build_parser() -> argparse.ArgumentParser:
     dz.add_argument("--json", action="store_true", help="print JSON instead of text")
     dz.set_defaults(func=_cmd_design)
 
+    _add_capture_parser(sub)
+
     sc = sub.add_parser(
         "scale",
         help="size scaling: the Levitron's spin window for similar tops (issue 12)",
@@ -1940,7 +2161,7 @@ def _error_kind(exc: BaseException) -> tuple[str, int]:
     return "computation_failed", 1
 
 
-_COMMANDS = ("paper", "window", "simulate", "tilt", "design")
+_COMMANDS = ("paper", "window", "simulate", "tilt", "design", "capture")
 
 
 def _command_of(argv: Sequence[str]) -> str | None:

@@ -80,7 +80,15 @@ from hovertop.stability import mode_frequencies, spin_windows
 from hovertop.top import Top
 from hovertop.units import Quantity, Scales, rad_per_s_to_rpm
 
-__all__ = ["Design", "DesignReport", "analyse", "equivalent_loop", "load_design"]
+__all__ = [
+    "Design",
+    "DesignReport",
+    "LaunchInputs",
+    "analyse",
+    "equivalent_loop",
+    "launch_inputs",
+    "load_design",
+]
 
 #: Ferrite's remanence falls by about 0.2 % per kelvin: the default temperature coefficient
 #: of a magnet (base or top) when the file gives none.
@@ -1587,6 +1595,55 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
         "launch_mass_window_g": [window.mass_min * to_g, window.mass_max * to_g],
         "launch": info,
     }
+
+
+@dataclass(frozen=True)
+class LaunchInputs:
+    """What a capture study of a design needs, in the paper's units of ``scales``.
+
+    ``source`` is the base (for the criterion), ``flight_source`` the same base as coaxial
+    loops for the fast path (None unless every magnet is a coil), ``top`` the design's top,
+    ``height`` its hover height (R) and ``mass_window`` the stable masses (m0).
+    """
+
+    source: Any
+    flight_source: Any
+    top: Top
+    height: float
+    scales: Scales
+    mass_window: MassWindow
+    spin_window: tuple[float, float] | None
+
+
+def launch_inputs(design: Design) -> LaunchInputs:
+    """The design's base and top in the paper's units, for :mod:`hovertop.launch`."""
+    from hovertop.launch import CoaxialLoop, CoaxialLoops
+
+    hover = _hover(design, design.base, design.top)
+    s: Scales = hover["scales"]
+    members = design.base.sources if isinstance(design.base, Superposition) else (design.base,)
+    loops = None
+    if all(isinstance(m, CircularCoil) for m in members):
+        loops = CoaxialLoops(
+            tuple(
+                CoaxialLoop(
+                    radius=m.radius_m / s.length_m,
+                    z0=m.z_m / s.length_m,
+                    center_field=m.center_field_T / s.field_T,
+                )
+                for m in members
+            )
+        )
+    windows = hover["windows_rad_s"]
+    return LaunchInputs(
+        source=hover["source"],
+        flight_source=loops,
+        top=hover["top"],
+        height=hover["height"],
+        scales=s,
+        mass_window=_mass_window_near(hover["source"], FixedInertia(hover["top"]), hover["top"].mass),
+        spin_window=(windows[0][0] / s.omega0, windows[0][1] / s.omega0) if windows else None,
+    )
 
 
 def _below_trap_masked(branch: np.ndarray, windows: np.ndarray) -> np.ndarray:

@@ -70,13 +70,17 @@ from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
+from hovertop.stability import spin_windows
 from hovertop.top import Top
 
 __all__ = [
     "GENTLE_LAUNCH",
     "OUTCOMES",
     "CaptureCriterion",
+    "DEFAULT_REACTION_TIME",
     "CaptureStudy",
+    "CoaxialLoop",
+    "CoaxialLoops",
     "EscapeBarrier",
     "LaunchConditions",
     "LaunchResult",
@@ -97,6 +101,10 @@ __all__ = [
 #: Outcomes of a launch: still in the trap at the end, or how it was lost (FlightLimits).
 OUTCOMES = ("captured", "escaped", "fell", "flipped")
 
+
+#: The maker's reaction: the plate keeps rising this long after the top leaves it, sqrt(R/g)
+#: (0.14 s for R = 5 cm).
+DEFAULT_REACTION_TIME = 2.0
 
 # --------------------------------------------------------------------------------------------
 # The adiabatic energy landscape (Eq. 1) in the (rho, z) half-plane
@@ -300,7 +308,15 @@ class CaptureCriterion:
     ``release_energy`` is E_eff(z_release) - E_eff(h) (the potential energy released between
     the release and the hover point), ``plate_energy`` the kinetic energy m v^2/2 the plate
     gave the top, ``carried_energy`` their sum, ``barrier`` the escape saddle's height above
-    the hover point. ``margin = barrier - carried_energy``; captured when it is > 0.
+    the hover point. ``margin = barrier - carried_energy`` (the lateral exit); captured when
+    it and ``vertical_margin`` are > 0.
+
+    ``vertical_margin`` guards the other exit, down the axis: the release point is the axis
+    saddle of E_eff, closed by the plate during the launch. The plate stops at ``plate_stop``
+    = z_release + v * reaction_time. Below the hover point, the top's last landing leaves it
+    with E_eff(plate_stop) and the margin is E_eff(z_release) - E_eff(plate_stop). At or
+    above it, the top rests on the plate, rides it down as it is withdrawn and leaves at the
+    hover point with the plate's speed: the margin is E_eff(z_release) - E_eff(h) - m v^2/2.
     """
 
     mass: float
@@ -312,16 +328,18 @@ class CaptureCriterion:
     barrier: float
     saddle_rho: float
     saddle_z: float
+    plate_stop: float
+    vertical_margin: float
 
     @property
     def margin(self) -> float:
-        """barrier - carried_energy, units of m0 g R (> 0: captured)."""
+        """barrier - carried_energy, units of m0 g R (> 0: no lateral escape)."""
         return self.barrier - self.carried_energy
 
     @property
     def captured(self) -> bool:
-        """Whether the carried energy stays below the escape barrier."""
-        return self.margin > 0.0
+        """Whether the top neither escapes sideways nor falls back through the loop."""
+        return self.margin > 0.0 and self.vertical_margin > 0.0
 
 
 def capture_criterion(
@@ -329,8 +347,9 @@ def capture_criterion(
     top: Top,
     plate_speed: float,
     hover_height: float | None = None,
+    reaction_time: float | None = None,
 ) -> CaptureCriterion:
-    """Compare the energy carried from the release with the trap's escape barrier.
+    """Compare the energy carried from the release with the trap's escape barriers.
 
     Parameters
     ----------
@@ -340,13 +359,26 @@ def capture_criterion(
         Speed of the plate at release, units of sqrt(g R) (>= 0).
     hover_height : float, optional
         Units of R (default: the lowest vertically stable root of Eq. 8).
+    reaction_time : float, optional
+        How long the plate keeps rising after the release, sqrt(R/g) (default
+        :data:`DEFAULT_REACTION_TIME`, as :class:`LaunchConditions`).
     """
     v = require_nonnegative("plate_speed", plate_speed, "sqrt(g R)")
+    t_react = (
+        DEFAULT_REACTION_TIME
+        if reaction_time is None
+        else require_nonnegative("reaction_time", reaction_time, "sqrt(R/g)")
+    )
     barrier = escape_barrier(source, top, hover_height)
     h = barrier.hover_height
     z_r = release_height(source, top, h)
     released = float(_energy(source, top, 0.0, z_r)[0]) - barrier.hover_energy
     kinetic = 0.5 * top.mass * v * v
+    stop = z_r + v * t_react
+    if stop < h:
+        vertical = released - (float(_energy(source, top, 0.0, stop)[0]) - barrier.hover_energy)
+    else:
+        vertical = released - kinetic
     return CaptureCriterion(
         mass=top.mass,
         hover_height=h,
@@ -357,6 +389,8 @@ def capture_criterion(
         barrier=barrier.barrier,
         saddle_rho=barrier.saddle_rho,
         saddle_z=barrier.saddle_z,
+        plate_stop=stop,
+        vertical_margin=vertical,
     )
 
 
@@ -392,9 +426,10 @@ def _margin_at(source: AxisymmetricSource, shape: Top | FixedInertia, h: float, 
     mass = float(lift(source, [h], _moment(shape))[0])
     top = Top(mass=mass, I1=1.0, I3=1.0, moment=_moment(shape))  # inertia plays no part here
     try:
-        return capture_criterion(source, top, v, h).margin
+        crit = capture_criterion(source, top, v, h)
     except NoEquilibriumError:
         return -math.inf
+    return min(crit.margin, crit.vertical_margin)
 
 
 def _moment(shape: Top | FixedInertia) -> float:
@@ -531,7 +566,7 @@ class LaunchConditions:
     tilt_deg: float = 0.0
     lateral_velocity: float = 0.0
     start_height: float = 0.3
-    reaction_time: float = 2.0
+    reaction_time: float = DEFAULT_REACTION_TIME
     hold_time: float = 60.0
     t_end: float = 300.0
 
@@ -786,6 +821,23 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     return ended(status, t + dt_, y)
 
 
+@dataclass(frozen=True, slots=True)
+class CoaxialLoop:
+    """One current loop for the fast path: radius (R), height of its plane z0 (R), centre
+    field (H0). See :func:`hovertop.fastpath.loop_table`."""
+
+    radius: float
+    z0: float
+    center_field: float
+
+
+@dataclass(frozen=True, slots=True)
+class CoaxialLoops:
+    """Coaxial current loops (a base of coils in the paper's units) for launch flights."""
+
+    loops: tuple[CoaxialLoop, ...]
+
+
 # --------------------------------------------------------------------------------------------
 # Monte Carlo over launch conditions
 # --------------------------------------------------------------------------------------------
@@ -919,6 +971,7 @@ def capture_study(
     t_end: float = 300.0,
     hold_time: float = 60.0,
     confidence: float = 0.95,
+    flight_source: FieldSource | None = None,
 ) -> CaptureStudy:
     """Monte Carlo of launches over ``ranges``: full nonlinear flights on the fast path.
 
@@ -935,6 +988,11 @@ def capture_study(
         Seed of numpy's default generator (the same seed gives the same study).
     t_end, hold_time : float
         Flight duration and plate hold, sqrt(R/g).
+    confidence : float
+        Level of the Wilson intervals.
+    flight_source : FieldSource, optional
+        The same base as coaxial loops for the fast path (:class:`CoaxialLoops`), where
+        ``source`` is another representation of it (default: ``source`` itself).
     """
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise InvalidParameterError(f"samples must be an integer >= 1; got {samples!r}.")
@@ -945,13 +1003,21 @@ def capture_study(
     for i in range(samples):
         point = {k: float(v[i]) for k, v in drawn.items()}
         top = _top_of(shape, point["mass"])
-        res = _launch_point(source, top, point, t_end, hold_time)
+        res = _launch_point(flight_source or source, top, point, t_end, hold_time)
         outcomes.append(res.outcome)
-        try:
-            verdicts.append(capture_criterion(source, top, point["plate_speed"]).captured)
-        except NoEquilibriumError:
-            verdicts.append(None)
+        verdicts.append(_verdict(source, top, point["plate_speed"], point["spin"]))
     return CaptureStudy(drawn, outcomes, verdicts, seed, confidence, t_end)
+
+
+def _verdict(source: AxisymmetricSource, top: Top, plate_speed: float, spin: float) -> bool | None:
+    """The criterion's verdict on one launch: the energy budget, and the spin in a window of
+    the linear theory at the hover height (Eq. 17); None where the mass has no trap."""
+    try:
+        crit = capture_criterion(source, top, plate_speed)
+    except NoEquilibriumError:
+        return None
+    windows = spin_windows(top, source.axial_field(crit.hover_height))
+    return crit.captured and any(w.lower < spin < w.upper for w in windows)
 
 
 def _top_of(shape: Top | FixedInertia, mass: float) -> Top:
@@ -1038,15 +1104,12 @@ def capture_point(params: dict[str, Any]) -> dict[str, Any]:
         float(params.get("hold_time", 60.0)),
     )
     out = res.as_dict()
+    out["criterion_captured"] = _verdict(loop, top, point["plate_speed"], point["spin"])
     try:
         crit = capture_criterion(loop, top, point["plate_speed"])
-        out.update(
-            criterion_captured=crit.captured,
-            carried_energy=crit.carried_energy,
-            barrier=crit.barrier,
-        )
+        out.update(carried_energy=crit.carried_energy, barrier=crit.barrier)
     except NoEquilibriumError:
-        out.update(criterion_captured=None, carried_energy=None, barrier=None)
+        out.update(carried_energy=None, barrier=None)
     return out
 
 
@@ -1062,10 +1125,7 @@ def confirming_flights(
     out: list[tuple[float, bool | None, str]] = []
     for m in masses:
         top = _top_of(shape, m)
-        try:
-            verdict: bool | None = capture_criterion(source, top, plate_speed).captured
-        except NoEquilibriumError:
-            verdict = None
+        verdict = _verdict(source, top, plate_speed, spin)
         res = launch(
             System(source, top),
             LaunchConditions(spin=spin, plate_speed=plate_speed, offset=offset),

@@ -184,9 +184,15 @@ def _launch_rows(loop: CurrentLoop, shape: Top, a_txt: str) -> list[PaperRow]:
     """Rows of a gentle launch (issue 9): window, release height, barrier, confirming flights."""
     window = launch_mass_window(loop, shape, GENTLE_LAUNCH)
     crit = capture_criterion(loop, paper_top(FIG2_HEIGHT, loop), GENTLE_LAUNCH)
-    # a handful of full flights on either side of the criterion's lower mass edge (the upper
-    # edge is the heaviest mass that hovers at all): 0.3 % inside and 0.3 % outside
-    masses = (window.mass_min * 1.003, window.mass_min * 0.997)
+    # four full flights, one on either side of each edge of the window: 0.003 R inside and
+    # outside the heavy edge (h_min, where the top falls back through the loop once the plate
+    # is withdrawn), 0.3 % in mass inside and outside the light one (where it escapes sideways)
+    masses = (
+        mass_at_height(loop, window.h_min + 0.003),
+        mass_at_height(loop, window.h_min - 0.003),
+        window.mass_min * 1.003,
+        window.mass_min * 0.997,
+    )
     flights = confirming_flights(loop, shape, masses, LAUNCH_SPIN, GENTLE_LAUNCH)
     flown = "; ".join(
         f"m = {m:.4f} m0: criterion {'captures' if v else 'loses'}, flight {o}"
@@ -204,14 +210,17 @@ def _launch_rows(loop: CurrentLoop, shape: Top, a_txt: str) -> list[PaperRow]:
             window.mass_min,
             "m0",
             f"lightest mass a {gentle}",
-            f"paper: masses below 0.818 m0 are 'difficult to access'; full flights: {flown}",
+            "paper: masses below 0.818 m0 are 'difficult to access'",
         ),
         PaperRow(
             "launch_mass_max",
             None,
             window.mass_max,
             "m0",
-            "heaviest mass a gentle launch delivers into a stable hover (the heaviest that hovers)",
+            "heaviest mass a gentle launch delivers into a stable hover: heavier tops hover so "
+            "close above the release point that, left there with the plate's speed as it is "
+            "withdrawn, they fall back through the loop",
+            f"full flights (offset 0.002 R, spin {LAUNCH_SPIN:g}): {flown}",
         ),
         PaperRow(
             "launch_mass_tolerance_percent",

@@ -26,6 +26,7 @@ from hovertop._validation import FloatArray
 __all__ = [
     "ModeCurves",
     "new_figure",
+    "plot_capture_probability",
     "plot_mass_region",
     "plot_mode_frequencies",
     "plot_scaling",
@@ -571,4 +572,70 @@ def plot_scaling(
             textcoords="offset points",
         )
     ax_l.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def plot_capture_probability(
+    by_mass: Mapping[str, FloatArray],
+    by_spin: Mapping[str, FloatArray],
+    *,
+    mass_unit: str = "m0",
+    spin_unit: str = "sqrt(g/R)",
+    mass_factor: float = 1.0,
+    spin_factor: float = 1.0,
+    gentle_window: Sequence[float] | None = None,
+) -> Figure:
+    """Capture probability of launches from a rising plate against mass and spin (issue 9).
+
+    Parameters
+    ----------
+    by_mass, by_spin : mapping
+        Binned shares (``hovertop.launch.CaptureStudy.binned``): ``centres`` (paper units),
+        ``probability``, ``low``, ``high`` (Wilson interval) and ``count``.
+    mass_unit, spin_unit : str
+        Units shown on the axes ("g" and "rpm" for a design, "m0" and "sqrt(g/R)" for the
+        paper's loop).
+    mass_factor, spin_factor : float
+        Conversions from the paper's units to those units.
+    gentle_window : (float, float), optional
+        Masses a gentle launch captures by the energy criterion, in ``mass_unit`` (shaded).
+
+    Returns
+    -------
+    Figure
+    """
+    fig, (ax_m, ax_s) = new_figure(ncols=2, size=(10.0, 4.2))
+    for ax, binned, factor, label in (
+        (ax_m, by_mass, mass_factor, f"mass of the top [{mass_unit}]"),
+        (ax_s, by_spin, spin_factor, f"spin [{spin_unit}]"),
+    ):
+        x = np.asarray(binned["centres"], dtype=float) * factor
+        p = np.asarray(binned["probability"], dtype=float)
+        lo = np.asarray(binned["low"], dtype=float)
+        hi = np.asarray(binned["high"], dtype=float)
+        edges = np.asarray(binned.get("edges", binned["centres"]), dtype=float) * factor
+        width = float(np.min(np.diff(edges))) if edges.size > 1 else 1.0
+        ax.bar(x, np.nan_to_num(p), width=0.9 * width, color="tab:green", alpha=0.5)
+        ax.errorbar(
+            x,
+            p,
+            yerr=[np.clip(p - lo, 0, None), np.clip(hi - p, 0, None)],
+            fmt="o",
+            color="tab:green",
+            ms=3,
+            capsize=3,
+            label="captured (95 % Wilson interval)",
+        )
+        ax.set(xlabel=label, ylabel="capture probability", ylim=(0.0, 1.05))
+    if gentle_window is not None:
+        ax_m.axvspan(
+            gentle_window[0],
+            gentle_window[1],
+            color="tab:blue",
+            alpha=0.15,
+            label="gentle launch caught (energy criterion)",
+        )
+    ax_m.legend(fontsize=8, loc="upper left")
+    ax_m.set_title("capture probability against mass", fontsize=9)
+    ax_s.set_title("capture probability against spin", fontsize=9)
     return fig
