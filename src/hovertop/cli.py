@@ -1415,14 +1415,15 @@ def _cmd_capture(args: argparse.Namespace) -> int:
             raise InvalidParameterError(
                 "--top-radius is for loop mode (no FILE); the design file gives the top."
             )
-        from hovertop.design import launch_inputs, load_design
+        from hovertop.design import has_coil_base, launch_inputs, load_design
 
-        inputs = launch_inputs(load_design(args.file))
-        if inputs.flight_source is None:
+        design = load_design(args.file)
+        if not has_coil_base(design):
             raise InvalidParameterError(
-                f"capture needs a base made of coils ([[base.magnet]] type = \"coil\"), whose "
+                f'capture needs a base made of coils ([[base.magnet]] type = "coil"), whose '
                 f"field the fast path computes; {args.file!r} has other magnets."
             )
+        inputs = launch_inputs(design)
         if inputs.spin_window is None:
             raise InvalidParameterError(
                 f"the design {args.file!r} has no stable spin at its hover height: nothing to "
@@ -1439,9 +1440,7 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         to_spin = rad_per_s_to_rpm(s.to_si(Quantity.FREQUENCY, 1.0))
         what = f"design {args.file}"
     ranges = SampleRanges(mass=(window.lower, window.upper), spin=spins)
-    print(
-        f"[hovertop capture] {args.samples} launches, {what} ...", file=sys.stderr, flush=True
-    )
+    print(f"[hovertop capture] {args.samples} launches, {what} ...", file=sys.stderr, flush=True)
     study = capture_study(
         source, shape, ranges, args.samples, args.seed, flight_source=flight_source
     )
@@ -1499,8 +1498,12 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         from hovertop import plots
 
         fig = plots.plot_capture_probability(
-            by_mass, by_spin, mass_unit=mass_unit, spin_unit=spin_unit,
-            mass_factor=to_mass, spin_factor=to_spin,
+            by_mass,
+            by_spin,
+            mass_unit=mass_unit,
+            spin_unit=spin_unit,
+            mass_factor=to_mass,
+            spin_factor=to_spin,
             gentle_window=gentle_doc,
         )
         plots.save(fig, str(args.plot))
@@ -1524,14 +1527,14 @@ def _cmd_capture(args: argparse.Namespace) -> int:
             f"  gentle launch (criterion): masses {gentle_doc[0]:.4g} to {gentle_doc[1]:.4g} "
             f"{mass_unit} are caught"
         )
-    print(f"  capture probability against mass ({mass_unit}):")
-    for r in doc[f"capture_probability_vs_{mass_key}"]:
-        p = "—" if r["probability"] is None else f"{100 * r['probability']:.0f} %"
-        print(f"    {r[mass_key]:10.4g}  {p:>5s}  [{100 * r['low']:.0f}, {100 * r['high']:.0f}] %  n={r['count']}")
-    print(f"  capture probability against spin ({spin_unit}):")
-    for r in doc[f"capture_probability_vs_{spin_key}"]:
-        p = "—" if r["probability"] is None else f"{100 * r['probability']:.0f} %"
-        print(f"    {r[spin_key]:10.4g}  {p:>5s}  [{100 * r['low']:.0f}, {100 * r['high']:.0f}] %  n={r['count']}")
+    for key, unit in ((mass_key, mass_unit), (spin_key, spin_unit)):
+        print(f"  capture probability against {key.split('_')[0]} ({unit}), 95 % interval:")
+        for r in doc[f"capture_probability_vs_{key}"]:
+            p = "—" if r["probability"] is None else f"{100 * r['probability']:.0f} %"
+            print(
+                f"    {r[key]:10.4g}  {p:>5s}  [{100 * r['low']:.0f}, {100 * r['high']:.0f}] %"
+                f"  n={r['count']}"
+            )
     if args.plot:
         print(f"  wrote {args.plot}")
     return 0

@@ -86,6 +86,7 @@ __all__ = [
     "LaunchInputs",
     "analyse",
     "equivalent_loop",
+    "has_coil_base",
     "launch_inputs",
     "load_design",
 ]
@@ -1615,15 +1616,24 @@ class LaunchInputs:
     spin_window: tuple[float, float] | None
 
 
+def _base_members(design: Design) -> tuple[Any, ...]:
+    return tuple(design.base.sources) if isinstance(design.base, Superposition) else (design.base,)
+
+
+def has_coil_base(design: Design) -> bool:
+    """Whether every magnet of the base is a coil (the fast path flies over it)."""
+    return all(isinstance(m, CircularCoil) for m in _base_members(design))
+
+
 def launch_inputs(design: Design) -> LaunchInputs:
     """The design's base and top in the paper's units, for :mod:`hovertop.launch`."""
     from hovertop.launch import CoaxialLoop, CoaxialLoops
 
     hover = _hover(design, design.base, design.top)
     s: Scales = hover["scales"]
-    members = design.base.sources if isinstance(design.base, Superposition) else (design.base,)
+    members = _base_members(design)
     loops = None
-    if all(isinstance(m, CircularCoil) for m in members):
+    if has_coil_base(design):
         loops = CoaxialLoops(
             tuple(
                 CoaxialLoop(
@@ -1641,7 +1651,9 @@ def launch_inputs(design: Design) -> LaunchInputs:
         top=hover["top"],
         height=hover["height"],
         scales=s,
-        mass_window=_mass_window_near(hover["source"], FixedInertia(hover["top"]), hover["top"].mass),
+        mass_window=_mass_window_near(
+            hover["source"], FixedInertia(hover["top"]), hover["top"].mass
+        ),
         spin_window=(windows[0][0] / s.omega0, windows[0][1] / s.omega0) if windows else None,
     )
 

@@ -74,10 +74,10 @@ from hovertop.stability import spin_windows
 from hovertop.top import Top
 
 __all__ = [
+    "DEFAULT_REACTION_TIME",
     "GENTLE_LAUNCH",
     "OUTCOMES",
     "CaptureCriterion",
-    "DEFAULT_REACTION_TIME",
     "CaptureStudy",
     "CoaxialLoop",
     "CoaxialLoops",
@@ -479,7 +479,11 @@ def launch_mass_window(
             while j + 1 < grid.size and inside[j + 1]:
                 j += 1
             a = float(grid[k]) if k == 0 else _edge(source, shape, v, grid[k - 1], grid[k])
-            b = float(grid[j]) if j == grid.size - 1 else _edge(source, shape, v, grid[j + 1], grid[j])
+            b = (
+                float(grid[j])
+                if j == grid.size - 1
+                else _edge(source, shape, v, grid[j + 1], grid[j])
+            )
             heights.append((a, b))
             k = j + 1
     if not heights:
@@ -512,9 +516,7 @@ def _edge(
     f_out = _margin_at(source, shape, float(outside), v)
     if math.isfinite(f_out):
         return float(
-            optimize.brentq(
-                lambda x: _margin_at(source, shape, x, v), outside, inside, xtol=1e-10
-            )
+            optimize.brentq(lambda x: _margin_at(source, shape, x, v), outside, inside, xtol=1e-10)
         )
     lo, hi = float(outside), float(inside)
     while abs(hi - lo) > 1e-9:
@@ -730,7 +732,15 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     ride = plate_phase(system, c)
     if not ride.lifted:
         return LaunchResult(
-            "fell", 0.0, math.nan, math.nan, 0, True, math.nan, (c.offset, 0.0, math.nan), 0.0,
+            "fell",
+            0.0,
+            math.nan,
+            math.nan,
+            0,
+            True,
+            math.nan,
+            (c.offset, 0.0, math.nan),
+            0.0,
             "the lift never exceeds the weight: the top stays on the plate (too heavy)",
         )
     z_rel = ride.release_height
@@ -748,7 +758,9 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     landings = 0
     rested = False
 
-    def free(y0: FloatArray, duration: float, limits: FlightLimits) -> tuple[int, float, FloatArray]:
+    def free(
+        y0: FloatArray, duration: float, limits: FlightLimits
+    ) -> tuple[int, float, FloatArray]:
         nonlocal drift
         f = fly(system, y0, duration, limits=limits, max_samples=8)
         drift = max(drift, f.energy_drift)
@@ -775,8 +787,8 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     hold_end = c.reaction_time + c.hold_time
     held = replace(_LIMITS, floor=plate_stop)
     while t < hold_end - 1e-12:
-        force = float(_vertical_force(system, y[0], y[1], np.array([y[2]]), axis_of(y[6:10]))[0])
-        if y[2] <= plate_stop and y[5] <= 0.0 and force <= 0.0:
+        f_z = float(_vertical_force(system, y[0], y[1], np.array([y[2]]), axis_of(y[6:10]))[0])
+        if y[2] <= plate_stop and y[5] <= 0.0 and f_z <= 0.0:
             rested = True  # N = -F_z >= 0: the top lies on the plate until the hold ends
             y[3:6] = 0.0  # friction holds it on the plate
             break
@@ -1027,7 +1039,7 @@ def _top_of(shape: Top | FixedInertia, mass: float) -> Top:
 
 
 def _launch_point(
-    source: AxisymmetricSource, top: Top, point: dict[str, float], t_end: float, hold: float
+    source: FieldSource, top: Top, point: dict[str, float], t_end: float, hold: float
 ) -> LaunchResult:
     conditions = LaunchConditions(
         spin=point["spin"],
