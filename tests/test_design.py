@@ -146,6 +146,26 @@ def test_paper_loop_scaled_to_10cm_reproduces_the_paper():
     assert doc["hover_height_m"] == pytest.approx(0.55 * 0.05, rel=1e-4)
     # the paper's Eq. 19: "≃ 7 %" (its rounded masses give 6.52 %)
     assert doc["mass_tolerance_percent"] == pytest.approx(6.5, abs=0.05)
+    # issue 9: the gentle launch's window is the loop's (in m0, launch_mass_window of the
+    # paper's units) times this coil's m0 = mu B_c / (g a), B_c = mu0 |I| / (2 a), worked out
+    # here from the file's numbers; the window's edges lie where some spin holds the top for
+    # either inertia model, so the washers' fixed inertia does not move them. rtol: the
+    # edges' root-finding tolerance (1e-10 R in height).
+    from hovertop.fields.loop import CurrentLoop
+    from hovertop.launch import GENTLE_LAUNCH_M_S, REACTION_TIME_S, launch_mass_window
+    from hovertop.top import Top
+
+    a, g = 0.05, 9.80665  # the loop's radius (m) is the paper's R here
+    w = launch_mass_window(
+        CurrentLoop(),
+        Top.disk(mass=1.0, radius=0.25),
+        GENTLE_LAUNCH_M_S / math.sqrt(g * a),
+        REACTION_TIME_S / math.sqrt(a / g),
+    )
+    m0_g = 0.65 * mu_0 * 1408.83 / (2 * 0.05) / (9.80665 * 0.05) * 1e3
+    np.testing.assert_allclose(
+        doc["launch_mass_window_g"], [w.mass_min * m0_g, w.mass_max * m0_g], rtol=1e-7
+    )
 
 
 def test_ferrite_ring_design_hovers_and_reports_everything():

@@ -1565,18 +1565,27 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
 def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -> dict[str, Any]:
     """``launch_mass_window_g`` ([lo, hi] g or None) and ``launch`` (details): the masses a
     gentle launch from a rising plate delivers into a stable hover (issue 9)."""
-    from hovertop.launch import GENTLE_LAUNCH, capture_criterion, launch_mass_window
+    from hovertop.launch import (
+        GENTLE_LAUNCH_M_S,
+        REACTION_TIME_S,
+        capture_criterion,
+        launch_mass_window,
+    )
 
     s: Scales = hover["scales"]
     to_g = _grams_per_m0(s)
-    speed_m_s = s.to_si(Quantity.LENGTH, GENTLE_LAUNCH) * s.omega0  # sqrt(g R) in m/s
-    info: dict[str, Any] = {"plate_speed_m_s": speed_m_s}
+    speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)  # in sqrt(g R)
+    react = s.from_si(Quantity.TIME, REACTION_TIME_S)
+    info: dict[str, Any] = {
+        "plate_speed_m_s": GENTLE_LAUNCH_M_S,
+        "reaction_time_s": REACTION_TIME_S,
+    }
     if not design.axisymmetric:
         info["note"] = "not computed: the escape saddle is searched for axisymmetric bases only"
         return {"launch_mass_window_g": None, "launch": info}
     try:
-        window = launch_mass_window(hover["source"], shape, GENTLE_LAUNCH)
-        crit = capture_criterion(hover["source"], hover["top"], GENTLE_LAUNCH, hover["height"])
+        window = launch_mass_window(hover["source"], shape, speed, react)
+        crit = capture_criterion(hover["source"], hover["top"], speed, hover["height"], react)
     except HovertopError as exc:
         info["error"] = _plain(str(exc))
         return {"launch_mass_window_g": None, "launch": info}
@@ -1588,9 +1597,11 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
         escape_barrier_mJ=crit.barrier * energy_mJ,
         carried_energy_mJ=crit.carried_energy * energy_mJ,
         captured=crit.captured,
-        note="a gentle launch: the plate raised slowly on the axis; the top is captured when "
-        "the energy carried from the release stays below the escape saddle of "
-        "E_eff = m g z + mu |B| (hovertop.launch)",
+        note="a gentle launch: the plate raised slowly on the axis and stopped after the "
+        "maker's reaction time; the top is captured when the energy carried from the release "
+        "stays below the escape saddle of E_eff = m g z + mu |B| and, if the plate stopped "
+        "above the hover point, the plate's kinetic energy below the well's depth "
+        "(hovertop.launch)",
     )
     return {
         "launch_mass_window_g": [window.mass_min * to_g, window.mass_max * to_g],

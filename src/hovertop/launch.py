@@ -40,7 +40,7 @@ that saddle's height above the hover point (:func:`capture_criterion`).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -76,7 +76,9 @@ from hovertop.top import Top
 __all__ = [
     "DEFAULT_REACTION_TIME",
     "GENTLE_LAUNCH",
+    "GENTLE_LAUNCH_M_S",
     "OUTCOMES",
+    "REACTION_TIME_S",
     "CaptureCriterion",
     "CaptureStudy",
     "CoaxialLoop",
@@ -278,6 +280,32 @@ def escape_barrier(
     )
 
 
+def _offset_release(
+    source: AxisymmetricSource, top: Top, rho: float, z_axis: float, h: float
+) -> float:
+    """Where dE_eff/dz turns negative at the lateral offset ``rho`` below h (brentq), R."""
+    z = np.linspace(0.5 * z_axis, h, 400)
+    pts = _points(np.full(z.size, rho), z)
+    H, G = _field_gradient(source, pts)
+    n = H / np.linalg.norm(H, axis=1)[:, np.newaxis]
+    dEdz = top.mass + top.moment * np.einsum("ki,ki->k", n, G[:, :, 2])
+    change = np.nonzero((dEdz[:-1] > 0) & (dEdz[1:] <= 0))[0]
+    if change.size == 0:
+        raise NoEquilibriumError(
+            f"at the offset {rho:.4g} R the lift never exceeds the weight below the hover "
+            f"point h = {h:.6g} R."
+        )
+    k = int(change[-1])
+    return float(
+        optimize.brentq(
+            lambda x: float(_energy_gradient(source, top, np.array([rho, x]))[1]),
+            z[k],
+            z[k + 1],
+            xtol=1e-13,
+        )
+    )
+
+
 def release_height(
     source: AxisymmetricSource, top: Top, hover_height: float | None = None
 ) -> float:
@@ -348,6 +376,9 @@ def capture_criterion(
     plate_speed: float,
     hover_height: float | None = None,
     reaction_time: float | None = None,
+    *,
+    offset: float = 0.0,
+    lateral_velocity: float = 0.0,
 ) -> CaptureCriterion:
     """Compare the energy carried from the release with the trap's escape barriers.
 
@@ -362,8 +393,23 @@ def capture_criterion(
     reaction_time : float, optional
         How long the plate keeps rising after the release, sqrt(R/g) (default
         :data:`DEFAULT_REACTION_TIME`, as :class:`LaunchConditions`).
+    offset : float
+        Lateral offset of the top on the plate, R (>= 0). The top then leaves where
+        dE_eff/dz = 0 at that offset, and the energy of its lateral swing,
+        E_eff(offset, z) - E_eff(0, z), survives the landings (they take only the vertical
+        velocity): it is added to the carried energy and to the energy left after the plate
+        stops. The axis's tilt is not part of the criterion.
+    lateral_velocity : float
+        Lateral kick at release, sqrt(g R): m v^2/2 more carried energy.
+
+    Notes
+    -----
+    The axis saddle that the plate closes stays the release point on the axis, z_r; the
+    vertical margin compares the energy left after the plate stops with E_eff(0, z_r).
     """
     v = require_nonnegative("plate_speed", plate_speed, "sqrt(g R)")
+    rho0 = require_nonnegative("offset", offset, "R")
+    v_lat = require_real("lateral_velocity", lateral_velocity, "sqrt(g R)")
     t_react = (
         DEFAULT_REACTION_TIME
         if reaction_time is None
@@ -371,14 +417,17 @@ def capture_criterion(
     )
     barrier = escape_barrier(source, top, hover_height)
     h = barrier.hover_height
-    z_r = release_height(source, top, h)
-    released = float(_energy(source, top, 0.0, z_r)[0]) - barrier.hover_energy
-    kinetic = 0.5 * top.mass * v * v
+    z_axis = release_height(source, top, h)
+    z_r = z_axis if rho0 == 0.0 else _offset_release(source, top, rho0, z_axis, h)
+    e_saddle_axis = float(_energy(source, top, 0.0, z_axis)[0])
+    released = float(_energy(source, top, rho0, z_r)[0]) - barrier.hover_energy
+    kick = 0.5 * top.mass * v_lat * v_lat
+    kinetic = 0.5 * top.mass * v * v + kick
     stop = z_r + v * t_react
-    if stop < h:
-        vertical = released - (float(_energy(source, top, 0.0, stop)[0]) - barrier.hover_energy)
-    else:
-        vertical = released - kinetic
+    if stop < h:  # the last landing leaves the top at rest vertically, its swing kept
+        vertical = e_saddle_axis - float(_energy(source, top, rho0, stop)[0]) - kick
+    else:  # it rests on the plate (friction stops the swing) and leaves at h with speed v
+        vertical = e_saddle_axis - float(_energy(source, top, rho0, h)[0]) - 0.5 * top.mass * v * v
     return CaptureCriterion(
         mass=top.mass,
         hover_height=h,
@@ -398,6 +447,10 @@ def capture_criterion(
 # The practical mass window of a gentle launch
 # --------------------------------------------------------------------------------------------
 
+#: A gentle launch in SI, for real designs: the plate raised at 7 mm/s, and the maker's
+#: reaction 0.14 s (the paper-unit values above for R = 5 cm).
+GENTLE_LAUNCH_M_S = 0.007
+REACTION_TIME_S = 0.14
 #: A gentle launch: the plate raised at 0.01 sqrt(g R) (7 mm/s for R = 5 cm), on the axis.
 GENTLE_LAUNCH = 0.01
 
@@ -422,11 +475,14 @@ class LaunchWindow:
         return 100.0 * (self.mass_max - self.mass_min) / self.mass_max
 
 
-def _margin_at(source: AxisymmetricSource, shape: Top | FixedInertia, h: float, v: float) -> float:
+def _margin_at(
+    source: AxisymmetricSource, shape: Top | FixedInertia, h: float, v: float, t_react: float
+) -> float:
+    """min(lateral, vertical margin) of the criterion for the mass hovering at h (m0 g R)."""
     mass = float(lift(source, [h], _moment(shape))[0])
     top = Top(mass=mass, I1=1.0, I3=1.0, moment=_moment(shape))  # inertia plays no part here
     try:
-        crit = capture_criterion(source, top, v, h)
+        crit = capture_criterion(source, top, v, h, t_react)
     except NoEquilibriumError:
         return -math.inf
     return min(crit.margin, crit.vertical_margin)
@@ -440,13 +496,14 @@ def launch_mass_window(
     source: AxisymmetricSource,
     shape: Top | FixedInertia,
     plate_speed: float = GENTLE_LAUNCH,
+    reaction_time: float = DEFAULT_REACTION_TIME,
     n_scan: int = 12,
 ) -> LaunchWindow:
     """The masses that a gentle launch (slow plate, on the axis) delivers into a stable hover.
 
     The stable heights are those of :func:`hovertop.region.height_windows` (some spin holds
     the top there; Figs. 4-5); of these, a launch captures the top where
-    :func:`capture_criterion` has a positive margin. The edges are found by a scan of
+    :func:`capture_criterion` has positive margins. The edges are found by a scan of
     ``n_scan`` heights per window and ``scipy.optimize.brentq``.
 
     Parameters
@@ -457,6 +514,8 @@ def launch_mass_window(
         the inertia (washers on a real top).
     plate_speed : float
         Units of sqrt(g R) (default :data:`GENTLE_LAUNCH`).
+    reaction_time : float
+        How long the plate keeps rising after the release, sqrt(R/g).
 
     Raises
     ------
@@ -464,12 +523,16 @@ def launch_mass_window(
         If no stable height is reached by a gentle launch.
     """
     v = require_nonnegative("plate_speed", plate_speed, "sqrt(g R)")
+    t_react = require_nonnegative("reaction_time", reaction_time, "sqrt(R/g)")
+
+    def margin(x: float) -> float:
+        return _margin_at(source, shape, float(x), v, t_react)
+
     heights: list[tuple[float, float]] = []
     for w in height_windows(source, shape):
         span = w.upper - w.lower
         grid = np.linspace(w.lower + 1e-6 * span, w.upper - 1e-6 * span, n_scan)
-        values = np.array([_margin_at(source, shape, float(x), v) for x in grid])
-        inside = values > 0
+        inside = np.array([margin(float(x)) for x in grid]) > 0
         k = 0
         while k < grid.size:
             if not inside[k]:
@@ -478,12 +541,8 @@ def launch_mass_window(
             j = k
             while j + 1 < grid.size and inside[j + 1]:
                 j += 1
-            a = float(grid[k]) if k == 0 else _edge(source, shape, v, grid[k - 1], grid[k])
-            b = (
-                float(grid[j])
-                if j == grid.size - 1
-                else _edge(source, shape, v, grid[j + 1], grid[j])
-            )
+            a = float(grid[k]) if k == 0 else _edge(margin, grid[k - 1], grid[k])
+            b = float(grid[j]) if j == grid.size - 1 else _edge(margin, grid[j + 1], grid[j])
             heights.append((a, b))
             k = j + 1
     if not heights:
@@ -501,31 +560,22 @@ def launch_mass_window(
     )
 
 
-def _edge(
-    source: AxisymmetricSource,
-    shape: Top | FixedInertia,
-    v: float,
-    outside: float,
-    inside: float,
-) -> float:
+def _edge(margin: Callable[[float], float], outside: float, inside: float) -> float:
     """Height between ``outside`` (margin <= 0) and ``inside`` (> 0) where the margin is 0.
 
     brentq where the margin is finite at both ends; bisection on its sign where it is -inf
     (no saddle: the adiabatic trap is open), to 1e-9 R.
     """
-    f_out = _margin_at(source, shape, float(outside), v)
-    if math.isfinite(f_out):
-        return float(
-            optimize.brentq(lambda x: _margin_at(source, shape, x, v), outside, inside, xtol=1e-10)
-        )
+    if math.isfinite(margin(float(outside))):
+        return float(optimize.brentq(margin, outside, inside, xtol=1e-10))
     lo, hi = float(outside), float(inside)
     while abs(hi - lo) > 1e-9:
         mid = 0.5 * (lo + hi)
-        f_mid = _margin_at(source, shape, mid, v)
+        f_mid = margin(mid)
         if f_mid > 0:
             hi = mid
         elif math.isfinite(f_mid):
-            return _edge(source, shape, v, mid, hi)
+            return _edge(margin, mid, hi)
         else:
             lo = mid
     return hi
@@ -1017,15 +1067,33 @@ def capture_study(
         top = _top_of(shape, point["mass"])
         res = _launch_point(flight_source or source, top, point, t_end, hold_time)
         outcomes.append(res.outcome)
-        verdicts.append(_verdict(source, top, point["plate_speed"], point["spin"]))
+        verdicts.append(
+            _verdict(
+                source,
+                top,
+                point["plate_speed"],
+                point["spin"],
+                point["offset"],
+                point["lateral_velocity"],
+            )
+        )
     return CaptureStudy(drawn, outcomes, verdicts, seed, confidence, t_end)
 
 
-def _verdict(source: AxisymmetricSource, top: Top, plate_speed: float, spin: float) -> bool | None:
+def _verdict(
+    source: AxisymmetricSource,
+    top: Top,
+    plate_speed: float,
+    spin: float,
+    offset: float = 0.0,
+    lateral_velocity: float = 0.0,
+) -> bool | None:
     """The criterion's verdict on one launch: the energy budget, and the spin in a window of
     the linear theory at the hover height (Eq. 17); None where the mass has no trap."""
     try:
-        crit = capture_criterion(source, top, plate_speed)
+        crit = capture_criterion(
+            source, top, plate_speed, offset=offset, lateral_velocity=lateral_velocity
+        )
     except NoEquilibriumError:
         return None
     windows = spin_windows(top, source.axial_field(crit.hover_height))
@@ -1116,7 +1184,14 @@ def capture_point(params: dict[str, Any]) -> dict[str, Any]:
         float(params.get("hold_time", 60.0)),
     )
     out = res.as_dict()
-    out["criterion_captured"] = _verdict(loop, top, point["plate_speed"], point["spin"])
+    out["criterion_captured"] = _verdict(
+        loop,
+        top,
+        point["plate_speed"],
+        point["spin"],
+        point["offset"],
+        point["lateral_velocity"],
+    )
     try:
         crit = capture_criterion(loop, top, point["plate_speed"])
         out.update(carried_energy=crit.carried_energy, barrier=crit.barrier)
@@ -1137,7 +1212,7 @@ def confirming_flights(
     out: list[tuple[float, bool | None, str]] = []
     for m in masses:
         top = _top_of(shape, m)
-        verdict = _verdict(source, top, plate_speed, spin)
+        verdict = _verdict(source, top, plate_speed, spin, offset)
         res = launch(
             System(source, top),
             LaunchConditions(spin=spin, plate_speed=plate_speed, offset=offset),
