@@ -200,14 +200,24 @@ def test_without_the_plate_the_released_top_falls_back_through_the_loop() -> Non
 
 # Flights on both sides of the window's two edges (launch_mass_window: h 0.510 to 0.561 R for
 # the gentle plate): 0.006 R or more from an edge, where the flights and the criterion agree.
+# The last case: 0.03 R off the axis, the swing's energy survives the landings and takes the
+# top over the axis saddle once the plate is gone (the criterion counts it).
 @pytest.mark.parametrize(
-    ("h", "expected"),
-    [(0.504, "fell"), (0.52, "captured"), (0.55, "captured"), (0.58, "escaped")],
+    ("h", "offset", "expected"),
+    [
+        (0.504, 0.002, "fell"),
+        (0.52, 0.002, "captured"),
+        (0.55, 0.002, "captured"),
+        (0.58, 0.002, "escaped"),
+        (0.53, 0.03, "fell"),
+    ],
 )
-def test_flights_agree_with_the_criterion_near_its_edges(h: float, expected: str) -> None:
+def test_flights_agree_with_the_criterion_near_its_edges(
+    h: float, offset: float, expected: str
+) -> None:
     top = SHAPE.with_mass(mass_at(h))
-    crit = hl.capture_criterion(LOOP, top, hl.GENTLE_LAUNCH)
-    res = hl.launch(System(LOOP, top), hl.LaunchConditions(spin=12.0, offset=0.002))
+    crit = hl.capture_criterion(LOOP, top, hl.GENTLE_LAUNCH, offset=offset)
+    res = hl.launch(System(LOOP, top), hl.LaunchConditions(spin=10.0, offset=offset))
     assert crit.captured == (expected == "captured")
     assert res.outcome == expected
     assert res.energy_drift < 1e-8  # the fast path's splitting: energy error bounded
