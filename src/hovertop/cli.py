@@ -1388,7 +1388,16 @@ def _add_capture_parser(sub: Any) -> None:
 
 
 def _cmd_capture(args: argparse.Namespace) -> int:
-    from hovertop.launch import SampleRanges, capture_study, launch_mass_window
+    from hovertop.launch import (
+        DEFAULT_REACTION_TIME,
+        GENTLE_LAUNCH,
+        GENTLE_LAUNCH_M_S,
+        REACTION_TIME_S,
+        SampleRanges,
+        capture_study,
+        launch_mass_window,
+        trap_scale,
+    )
     from hovertop.region import FixedInertia, mass_window
     from hovertop.top import Top
     from hovertop.units import Quantity, rad_per_s_to_rpm
@@ -1410,6 +1419,7 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         spins = (5.0, 25.0)
         mass_unit, spin_unit, to_mass, to_spin = "m0", "sqrt(g/R)", 1.0, 1.0
         what = f"paper's loop, disk top a = {radius:g} R"
+        gentle_speed, react = GENTLE_LAUNCH, DEFAULT_REACTION_TIME
     else:
         if args.top_radius is not None:
             raise InvalidParameterError(
@@ -1439,13 +1449,23 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         to_mass = s.to_si(Quantity.MASS, 1.0) * 1e3
         to_spin = rad_per_s_to_rpm(s.to_si(Quantity.FREQUENCY, 1.0))
         what = f"design {args.file}"
-    ranges = SampleRanges(mass=(window.lower, window.upper), spin=spins)
+        gentle_speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)
+        react = s.from_si(Quantity.TIME, REACTION_TIME_S)
+    # offsets scale with the trap (h* = 0.5 R for the paper's loop), speeds with its root
+    k = trap_scale(flight_source or source) / 0.5
+    ranges = SampleRanges(
+        mass=(window.lower, window.upper),
+        spin=spins,
+        offset=(0.0, 0.03 * k),
+        lateral_velocity=(0.0, 0.01 * math.sqrt(k)),
+        plate_speed=(0.002 * math.sqrt(k), 0.03 * math.sqrt(k)),
+    )
     print(f"[hovertop capture] {args.samples} launches, {what} ...", file=sys.stderr, flush=True)
     study = capture_study(
         source, shape, ranges, args.samples, args.seed, flight_source=flight_source
     )
     try:
-        gentle = launch_mass_window(source, shape)
+        gentle = launch_mass_window(source, shape, gentle_speed, react)
         gentle_doc: Any = [gentle.mass_min * to_mass, gentle.mass_max * to_mass]
     except HovertopError:
         gentle_doc = None

@@ -97,6 +97,7 @@ __all__ = [
     "launch_mass_window",
     "plate_phase",
     "release_height",
+    "trap_scale",
     "wilson_interval",
 ]
 
@@ -602,8 +603,9 @@ class LaunchConditions:
         Tilt of the top's axis from the vertical, towards +x, degrees, in [0, 60].
     lateral_velocity : float
         Extra lateral velocity at release (a wobble of the plate), along +y, sqrt(g R).
-    start_height : float
-        Height of the top's centre when the plate starts, R (below the release).
+    start_height : float, optional
+        Height of the top's centre when the plate starts, R (below the release); default
+        0.6 h*, h* the height of the base's largest lift (0.3 R for the paper's loop).
     reaction_time : float
         How long the plate keeps rising after the top leaves it, sqrt(R/g) (>= 0).
     hold_time : float
@@ -617,7 +619,7 @@ class LaunchConditions:
     offset: float = 0.0
     tilt_deg: float = 0.0
     lateral_velocity: float = 0.0
-    start_height: float = 0.3
+    start_height: float | None = None
     reaction_time: float = DEFAULT_REACTION_TIME
     hold_time: float = 60.0
     t_end: float = 300.0
@@ -628,7 +630,8 @@ class LaunchConditions:
         require_nonnegative("offset", self.offset, "R")
         require_in_range("tilt_deg", self.tilt_deg, 0.0, 60.0, "deg")
         require_real("lateral_velocity", self.lateral_velocity, "sqrt(g R)")
-        require_positive("start_height", self.start_height, "R")
+        if self.start_height is not None:
+            require_positive("start_height", self.start_height, "R")
         require_nonnegative("reaction_time", self.reaction_time, "sqrt(R/g)")
         require_nonnegative("hold_time", self.hold_time, "sqrt(R/g)")
         require_positive("t_end", self.t_end, "sqrt(R/g)")
@@ -693,7 +696,11 @@ def plate_phase(
     """
     n = conditions.axis
     x, y = conditions.offset, 0.0
-    z0 = conditions.start_height
+    z0 = (
+        0.6 * trap_scale(system.source)
+        if conditions.start_height is None
+        else float(conditions.start_height)
+    )
     top_z = 3.0 * z0 + 1.0 if ceiling is None else require_positive("ceiling", ceiling, "R")
     grid = np.linspace(z0, top_z, 400)
     normal = -_vertical_force(system, x, y, grid, n)
@@ -744,8 +751,25 @@ class LaunchResult:
         return d
 
 
-#: The region of the trap: a top leaving it has fallen, escaped or flipped (FlightLimits).
-_LIMITS = FlightLimits()
+def trap_scale(source: FieldSource) -> float:
+    """h*, the height of the largest lift on the axis, R (R/2 for the paper's loop).
+
+    The launch's limits scale with it: the flight is lost below 0.5 h* (fell), beyond 2 h*
+    off the axis or above 4 h* (escaped), which for the paper's loop are the defaults of
+    :class:`~hovertop.dynamics.FlightLimits` (0.25, 1 and 2 R).
+    """
+    z = np.geomspace(1e-3, 20.0, 2000)
+    H, G = _field_gradient(source, _points(np.zeros(z.size), z))
+    n = H / np.linalg.norm(H, axis=1)[:, np.newaxis]
+    lifts = -np.einsum("ki,ki->k", n, G[:, :, 2])
+    return float(z[int(np.argmax(lifts))])
+
+
+def _limits(source: FieldSource) -> FlightLimits:
+    scale = trap_scale(source)
+    return FlightLimits(floor=0.5 * scale, ceiling=4.0 * scale, escape_radius=2.0 * scale)
+
+
 #: Most landings handled before a bouncing top is taken to rest on the plate.
 _MAX_LANDINGS = 400
 
@@ -779,6 +803,7 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     plate with zero vertical velocity, and the flight resumed.
     """
     c = conditions
+    limits = _limits(system.source)
     ride = plate_phase(system, c)
     if not ride.lifted:
         return LaunchResult(
@@ -826,7 +851,7 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     # 1. the plate keeps rising for the reaction time; the top, accelerated upwards by the
     #    net lift, stays above it unless it turns back within that time (then it lands).
     if c.reaction_time > 0:
-        status, dt_, y = free(y, c.reaction_time, _LIMITS)
+        status, dt_, y = free(y, c.reaction_time, limits)
         t += dt_
         if status != COMPLETED:
             return ended(status, t, y)
@@ -835,7 +860,7 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
             y = _landed(system, y, plate_stop)
     # 2. the plate holds at plate_stop: every return onto it is an inelastic landing
     hold_end = c.reaction_time + c.hold_time
-    held = replace(_LIMITS, floor=plate_stop)
+    held = replace(limits, floor=plate_stop)
     while t < hold_end - 1e-12:
         f_z = float(_vertical_force(system, y[0], y[1], np.array([y[2]]), axis_of(y[6:10]))[0])
         if y[2] <= plate_stop and y[5] <= 0.0 and f_z <= 0.0:
@@ -844,7 +869,7 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
             break
         status, dt_, y = free(y, hold_end - t, held)
         t += dt_
-        if status == FELL and y[2] > _LIMITS.floor:
+        if status == FELL and y[2] > limits.floor:
             landings += 1
             y = _landed(system, y, plate_stop)
             if landings >= _MAX_LANDINGS:
@@ -856,7 +881,7 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
     # 3. withdrawal: a resting top rides down until the normal force vanishes
     if rested:
         n = axis_of(y[6:10])
-        heights = np.linspace(y[2], max(_LIMITS.floor, y[2] - 2.0), 400)
+        heights = np.linspace(y[2], limits.floor, 400)
         force = _vertical_force(system, y[0], y[1], heights, n)
         up = np.nonzero(force > 0.0)[0]
         if up.size == 0:
@@ -879,7 +904,7 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
         y[3:6] = (0.0, 0.0, -c.plate_speed)
         if t >= c.t_end:
             return ended(COMPLETED, c.t_end, y)
-    status, dt_, y = free(y, c.t_end - t, _LIMITS)
+    status, dt_, y = free(y, c.t_end - t, limits)
     return ended(status, t + dt_, y)
 
 
