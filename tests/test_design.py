@@ -27,9 +27,9 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 EXACT = 1e-10  # the same closed forms evaluated along two paths
 
 
-def quick(name: str):
-    """An example design without the (slow) tilt search."""
-    return dataclasses.replace(load_design(EXAMPLES / name), tilt=False)
+def quick(name: str, launch: bool = False):
+    """An example design without the (slow) tilt search and, unless asked, launch window."""
+    return dataclasses.replace(load_design(EXAMPLES / name), tilt=False, launch=launch)
 
 
 def test_equivalent_loop_gives_back_the_measurement():
@@ -135,7 +135,7 @@ def test_levitron_design_matches_the_local_field_mode():
 
 
 def test_paper_loop_scaled_to_10cm_reproduces_the_paper():
-    doc = analyse(quick("paper_loop_10cm.toml")).as_json()
+    doc = analyse(quick("paper_loop_10cm.toml", launch=True)).as_json()
     omega0 = math.sqrt(9.80665 / 0.05)  # sqrt(g/R) with R the loop radius
     ((lo, hi),) = doc["spin_window_rad_s"]
     # the paper's printed 7.1 and 19.3 sqrt(g/R), to half a unit of their last digit (the

@@ -37,6 +37,7 @@ File layout (all lengths in metres, fields in tesla, masses in grams where the k
     top_coefficient_per_K = -0.002    # default: ferrite
     [analysis]
     tilt = true                  # the tilt that closes the mass window (full-model linearisation)
+    launch = true                # launch_mass_window_g: the masses a gentle launch catches
     [reference]                  # optional published or measured values printed beside ours
     source = "Simon, Heflinger & Ridgway, Am. J. Phys. 65, 286 (1997)"
     measured_spin_limits_rad_s = [114, 254]
@@ -125,6 +126,7 @@ class Design:
     profile_fit: Any = None
     coefficient_notes: dict[str, str] = field(default_factory=dict)
     measured_height_m: float | None = None
+    launch: bool = True
 
 
 # Lengths of bodies: at least a micrometre (smaller, e.g. sub-normal floats, overflow the
@@ -674,8 +676,11 @@ def _design(doc: dict[str, Any], p: Path) -> Design:
     temperature = _table(doc, "temperature", "temperature")
     _check_keys(temperature, "temperature", ("base_coefficient_per_K", "top_coefficient_per_K"))
     analysis = _table(doc, "analysis", "analysis")
-    _check_keys(analysis, "analysis", ("tilt",))
+    _check_keys(analysis, "analysis", ("tilt", "launch"))
     tilt = analysis.get("tilt", True)
+    launch = analysis.get("launch", True)
+    if not isinstance(launch, bool):
+        raise _fail(f"analysis.launch must be true or false; got {_shown(launch)}.")
     if not isinstance(tilt, bool):
         raise _fail(f"analysis.tilt must be true or false; got {_shown(tilt)}.")
     notes = {}
@@ -716,6 +721,7 @@ def _design(doc: dict[str, Any], p: Path) -> Design:
             rng=_COEFFICIENT_RANGE,
         ),
         tilt=tilt,
+        launch=launch,
         reference=reference,
         top_magnet=top_magnet,
         profile_fit=profile_fit,
@@ -1470,8 +1476,12 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         "mass_after_g": top.mass_kg * 1e3 + n_washers * washer_g,
         "window_middle_g": middle_g,
     }
-    say("gentle launch from a rising plate")
-    doc.update(_launch_window(design, hover, shape))
+    if design.launch:
+        say("gentle launch from a rising plate")
+        doc.update(_launch_window(design, hover, shape))
+    else:
+        doc["launch_mass_window_g"] = None
+        doc["launch"] = {"note": "not computed ([analysis] launch = false)"}
     say("temperature")
     doc["temperature"] = _temperature(design, hover)
     doc["temperature_margin_K"] = {
@@ -1585,18 +1595,27 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
         return {"launch_mass_window_g": None, "launch": info}
     try:
         window = launch_mass_window(hover["source"], shape, speed, react)
-        crit = capture_criterion(hover["source"], hover["top"], speed, hover["height"], react)
     except HovertopError as exc:
         info["error"] = _plain(str(exc))
         return {"launch_mass_window_g": None, "launch": info}
-    energy_mJ = s.to_si(Quantity.ENERGY, 1.0) * 1e3
     info.update(
         mass_tolerance_percent=window.tolerance_percent,
+        h_min_m=window.h_min * s.length_m,
         h_max_m=window.h_max * s.length_m,
-        release_height_m=crit.release_height * s.length_m,
-        escape_barrier_mJ=crit.barrier * energy_mJ,
-        carried_energy_mJ=crit.carried_energy * energy_mJ,
-        captured=crit.captured,
+    )
+    energy_mJ = s.to_si(Quantity.ENERGY, 1.0) * 1e3
+    try:  # this top, at its own mass
+        crit = capture_criterion(hover["source"], hover["top"], speed, hover["height"], react)
+    except HovertopError as exc:
+        info.update(captured=False, captured_reason=_plain(str(exc)))
+    else:
+        info.update(
+            release_height_m=crit.release_height * s.length_m,
+            escape_barrier_mJ=crit.barrier * energy_mJ,
+            carried_energy_mJ=crit.carried_energy * energy_mJ,
+            captured=crit.captured,
+        )
+    info.update(
         note="a gentle launch: the plate raised slowly on the axis and stopped after the "
         "maker's reaction time; the top is captured when the energy carried from the release "
         "stays below the escape saddle of E_eff = m g z + mu |B| and, if the plate stopped "

@@ -238,7 +238,9 @@ def escape_barrier(
     0.7 h <= z <= 2 h (the gradient from the field and its analytic gradient, d|H|/dx =
     H . dH/dx / |H|), each refined by ``scipy.optimize.root`` on grad E = 0 and kept if its
     Hessian (central differences of the gradient) has one negative and one positive
-    eigenvalue. The lowest such saddle is the exit. For the paper's loop it is a ring at
+    eigenvalue; the best-ranked candidate that is a saddle above the hover point is the exit
+    (every base tried so far has one such ring saddle; the tests check it against a
+    brute-force mountain pass). For the paper's loop it is a ring at
     rho ~ 0.19 R, z ~ 0.62 R (h = 0.55 R), about 1e-3 m0 g R above the hover point.
     """
     h = _hover_height(source, top, hover_height)
@@ -268,8 +270,10 @@ def escape_barrier(
             continue
         eig = np.linalg.eigvalsh(_energy_hessian(source, top, p))
         if eig[0] < 0 < eig[1]:
-            saddles.append((float(_energy(source, top, p[0], p[1])[0]), float(p[0]), float(p[1])))
-    saddles = [s for s in saddles if s[0] > e_hover]
+            e = float(_energy(source, top, p[0], p[1])[0])
+            if e > e_hover:
+                saddles.append((e, float(p[0]), float(p[1])))
+                break  # the best-ranked candidate that is a saddle (one per trap so far)
     if not saddles:
         raise NoEquilibriumError(
             f"the adiabatic energy has no saddle off the axis near the hover point h = {h:.6g} R "
@@ -316,18 +320,25 @@ def release_height(
     it the lift is less than the weight (the plate carries the top, N >= 0), above it more.
     """
     h = _hover_height(source, top, hover_height)
-    eq = equilibrium_heights(source, top.mass, top.moment)
-    below = [
-        z
-        for z, stable in zip(eq.heights, eq.vertically_stable, strict=True)
-        if z < h - 1e-9 * max(1.0, h) and not stable
-    ]
-    if not below:
+    # scan down from just below h (where the lift exceeds the weight) to the first height
+    # where it no longer does, then brentq; one vectorised call of the axial field
+    z = h * (1.0 - np.geomspace(1e-7, 1.0 - 1e-3, 600))
+    excess = lift(source, z, top.moment) - top.mass
+    down = np.nonzero(excess <= 0.0)[0]
+    if down.size == 0 or not excess[0] > 0.0:
         raise NoEquilibriumError(
             f"the lift never falls below the weight under the hover point h = {h:.6g} R: the "
             "plate cannot carry the top up to the trap from below."
         )
-    return max(below)
+    k = int(down[0])
+    return float(
+        optimize.brentq(
+            lambda x: float(lift(source, [x], top.moment)[0]) - top.mass,
+            z[k],
+            z[k - 1],
+            xtol=1e-14,
+        )
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -498,7 +509,7 @@ def launch_mass_window(
     shape: Top | FixedInertia,
     plate_speed: float = GENTLE_LAUNCH,
     reaction_time: float = DEFAULT_REACTION_TIME,
-    n_scan: int = 12,
+    n_scan: int = 10,
 ) -> LaunchWindow:
     """The masses that a gentle launch (slow plate, on the axis) delivers into a stable hover.
 
