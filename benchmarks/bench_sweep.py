@@ -80,14 +80,39 @@ def paper_disk_flight(params: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-#: The flight every task runs: swap this one line for the launch helper's capture flight.
-FLIGHT = paper_disk_flight
-FLIGHT_NAME = "fastpath.fly of the paper's disk top (a = 0.25 R, h = 0.55 R), perturbed hover"
+def capture_flight(params: dict[str, Any]) -> dict[str, Any]:
+    """One launch of the paper's disk top from a gentle plate (``hovertop.launch.capture_point``),
+    the top of the mass that hovers at h = 0.55 R, offset ``params["dx"]`` (R), spin
+    ``params["spin"]`` (sqrt(g/R)), flown for ``t_flight`` (sqrt(R/g)) after release."""
+    from hovertop.launch import capture_point
+
+    # the plate keeps rising for its reaction time (2 sqrt(R/g)) and then holds: fly past that
+    t_flight = max(float(params.get("t_flight", T_FLIGHT)), 4.0)
+    mass = equilibrium_mass(CurrentLoop(), HEIGHT)
+    out = capture_point(
+        {
+            "mass": mass,
+            "spin": params["spin"],
+            "offset": params["dx"],
+            "top_radius": DISK_RADIUS,
+            "t_end": t_flight,
+            "hold_time": min(60.0, 0.25 * t_flight),
+        }
+    )
+    return {"outcome": out["outcome"], "t_end": out["t_end"], "energy_drift": out["energy_drift"]}
+
+
+#: The flight every task runs: a capture flight (launch from the plate, issue 9).
+FLIGHT = capture_flight
+FLIGHT_NAME = (
+    "hovertop.launch.capture_point: a gentle-plate launch of the paper's disk top (a = 0.25 R, "
+    "mass of the hover at h = 0.55 R) and its fast-path flight"
+)
 
 
 def _warm(_: int = 0) -> int:
     """Load the compiled kernels in a worker (from numba's cache) before the clock starts."""
-    FLIGHT({"dx": 0.01, "spin": 12.0, "t_flight": 1.0})
+    FLIGHT({"dx": 0.01, "spin": 12.0, "t_flight": 5.0})
     return os.getpid()
 
 

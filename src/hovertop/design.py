@@ -37,6 +37,7 @@ File layout (all lengths in metres, fields in tesla, masses in grams where the k
     top_coefficient_per_K = -0.002    # default: ferrite
     [analysis]
     tilt = true                  # the tilt that closes the mass window (full-model linearisation)
+    launch = true                # launch_mass_window_g: the masses a gentle launch catches
     [air]                        # optional: air friction, spin-down and hover time
     preset = "levitron"          # "default" (= "levitron": calibrated to Simon et al.'s 2 min)
                                  # or "flat-disk"; or instead law = "laminar" | "stokes" |
@@ -100,9 +101,12 @@ from hovertop.units import Quantity, Scales, rad_per_s_to_rpm, rpm_to_rad_per_s
 __all__ = [
     "Design",
     "DesignReport",
+    "LaunchInputs",
     "analyse",
     "equivalent_loop",
+    "has_coil_base",
     "hover_time_report",
+    "launch_inputs",
     "load_design",
 ]
 
@@ -142,6 +146,7 @@ class Design:
     measured_height_m: float | None = None
     air: AirModel = field(default_factory=lambda: air_preset("default"))
     air_note: str = "default preset"
+    launch: bool = True
 
 
 # Lengths of bodies: at least a micrometre (smaller, e.g. sub-normal floats, overflow the
@@ -691,8 +696,11 @@ def _design(doc: dict[str, Any], p: Path) -> Design:
     temperature = _table(doc, "temperature", "temperature")
     _check_keys(temperature, "temperature", ("base_coefficient_per_K", "top_coefficient_per_K"))
     analysis = _table(doc, "analysis", "analysis")
-    _check_keys(analysis, "analysis", ("tilt",))
+    _check_keys(analysis, "analysis", ("tilt", "launch"))
     tilt = analysis.get("tilt", True)
+    launch = analysis.get("launch", True)
+    if not isinstance(launch, bool):
+        raise _fail(f"analysis.launch must be true or false; got {_shown(launch)}.")
     if not isinstance(tilt, bool):
         raise _fail(f"analysis.tilt must be true or false; got {_shown(tilt)}.")
     notes = {}
@@ -737,6 +745,7 @@ def _design(doc: dict[str, Any], p: Path) -> Design:
             rng=_COEFFICIENT_RANGE,
         ),
         tilt=tilt,
+        launch=launch,
         reference=reference,
         top_magnet=top_magnet,
         profile_fit=profile_fit,
@@ -1608,6 +1617,12 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         "mass_after_g": top.mass_kg * 1e3 + n_washers * washer_g,
         "window_middle_g": middle_g,
     }
+    if design.launch:
+        say("gentle launch from a rising plate")
+        doc.update(_launch_window(design, hover, shape))
+    else:
+        doc["launch_mass_window_g"] = None
+        doc["launch"] = {"note": "not computed ([analysis] launch = false)"}
     say("temperature")
     doc["temperature"] = _temperature(design, hover)
     doc["temperature_margin_K"] = {
@@ -1716,6 +1731,122 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         top=top.name,
         doc=doc,
         figures={"hover": hover, "mass_window": mw, "scales": s, "spin_down": spin_curve},
+    )
+
+
+def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -> dict[str, Any]:
+    """``launch_mass_window_g`` ([lo, hi] g or None) and ``launch`` (details): the masses a
+    gentle launch from a rising plate delivers into a stable hover (issue 9)."""
+    from hovertop.launch import (
+        GENTLE_LAUNCH_M_S,
+        REACTION_TIME_S,
+        capture_criterion,
+        launch_mass_window,
+    )
+
+    s: Scales = hover["scales"]
+    to_g = _grams_per_m0(s)
+    speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)  # in sqrt(g R)
+    react = s.from_si(Quantity.TIME, REACTION_TIME_S)
+    info: dict[str, Any] = {
+        "plate_speed_m_s": GENTLE_LAUNCH_M_S,
+        "reaction_time_s": REACTION_TIME_S,
+    }
+    if not design.axisymmetric:
+        info["note"] = "not computed: the escape saddle is searched for axisymmetric bases only"
+        return {"launch_mass_window_g": None, "launch": info}
+    try:
+        window = launch_mass_window(hover["source"], shape, speed, react)
+    except HovertopError as exc:
+        info["error"] = _plain(str(exc))
+        return {"launch_mass_window_g": None, "launch": info}
+    info.update(
+        mass_tolerance_percent=window.tolerance_percent,
+        h_min_m=window.h_min * s.length_m,
+        h_max_m=window.h_max * s.length_m,
+    )
+    energy_mJ = s.to_si(Quantity.ENERGY, 1.0) * 1e3
+    try:  # this top, at its own mass
+        crit = capture_criterion(hover["source"], hover["top"], speed, hover["height"], react)
+    except HovertopError as exc:
+        info.update(captured=False, captured_reason=_plain(str(exc)))
+    else:
+        info.update(
+            release_height_m=crit.release_height * s.length_m,
+            escape_barrier_mJ=crit.barrier * energy_mJ,
+            carried_energy_mJ=crit.carried_energy * energy_mJ,
+            captured=crit.captured,
+        )
+    info.update(
+        note="a gentle launch: the plate raised slowly on the axis and stopped after the "
+        "maker's reaction time; the top is captured when the energy carried from the release "
+        "stays below the escape saddle of E_eff = m g z + mu |B| and, if the plate stopped "
+        "above the hover point, the plate's kinetic energy below the well's depth "
+        "(hovertop.launch)",
+    )
+    return {
+        "launch_mass_window_g": [window.mass_min * to_g, window.mass_max * to_g],
+        "launch": info,
+    }
+
+
+@dataclass(frozen=True)
+class LaunchInputs:
+    """What a capture study of a design needs, in the paper's units of ``scales``.
+
+    ``source`` is the base (for the criterion), ``flight_source`` the same base as coaxial
+    loops for the fast path (None unless every magnet is a coil), ``top`` the design's top,
+    ``height`` its hover height (R) and ``mass_window`` the stable masses (m0).
+    """
+
+    source: Any
+    flight_source: Any
+    top: Top
+    height: float
+    scales: Scales
+    mass_window: MassWindow
+    spin_window: tuple[float, float] | None
+
+
+def _base_members(design: Design) -> tuple[Any, ...]:
+    return tuple(design.base.sources) if isinstance(design.base, Superposition) else (design.base,)
+
+
+def has_coil_base(design: Design) -> bool:
+    """Whether every magnet of the base is a coil (the fast path flies over it)."""
+    return all(isinstance(m, CircularCoil) for m in _base_members(design))
+
+
+def launch_inputs(design: Design) -> LaunchInputs:
+    """The design's base and top in the paper's units, for :mod:`hovertop.launch`."""
+    from hovertop.launch import CoaxialLoop, CoaxialLoops
+
+    hover = _hover(design, design.base, design.top)
+    s: Scales = hover["scales"]
+    members = _base_members(design)
+    loops = None
+    if has_coil_base(design):
+        loops = CoaxialLoops(
+            tuple(
+                CoaxialLoop(
+                    radius=m.radius_m / s.length_m,
+                    z0=m.z_m / s.length_m,
+                    center_field=m.center_field_T / s.field_T,
+                )
+                for m in members
+            )
+        )
+    windows = hover["windows_rad_s"]
+    return LaunchInputs(
+        source=hover["source"],
+        flight_source=loops,
+        top=hover["top"],
+        height=hover["height"],
+        scales=s,
+        mass_window=_mass_window_near(
+            hover["source"], FixedInertia(hover["top"]), hover["top"].mass
+        ),
+        spin_window=(windows[0][0] / s.omega0, windows[0][1] / s.omega0) if windows else None,
     )
 
 

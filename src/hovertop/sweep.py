@@ -205,6 +205,11 @@ def _toml_value(value: Any) -> str:
     raise InvalidParameterError(f"a design value must be TOML data; got {value!r}.")
 
 
+def capture_point(params: dict[str, Value]) -> dict[str, Any]:
+    """One point of ``hovertop capture`` (the launch Monte Carlo, issue 9): its JSON as it is."""
+    return cli_point("capture", params)
+
+
 #: The sweepable commands: name -> point function. One more command is one more line here:
 #: a module-level function ``point(params) -> dict`` (see :func:`window_point`), or for a CLI
 #: command whose JSON is used as it is, ``"name": functools.partial(cli_point, "name")``.
@@ -212,6 +217,7 @@ SWEEP_COMMANDS: dict[str, PointFunction] = {
     "window": window_point,
     "design": design_point,
     "simulate": simulate_point,
+    "capture": capture_point,
 }
 
 #: Flags that are not parameters of a point (the sweep decides them).
