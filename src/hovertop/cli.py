@@ -1591,6 +1591,100 @@ def _write_design(out_dir: str, report: Any) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------------
+# hovertop optimise (issue 11; the logic lives in hovertop.optimise)
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_optimise(args: argparse.Namespace) -> int:
+    from hovertop.optimise import load_study, run_study, table_lines, write_outputs
+
+    study = load_study(args.spec)
+
+    def progress(message: str) -> None:  # on stderr, with --json too
+        print(f"[hovertop optimise] {message}", file=sys.stderr, flush=True)
+
+    result = run_study(
+        study,
+        trials=args.trials,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        seed=args.seed,
+        out_dir=args.out,
+        progress=progress,
+    )
+    doc = result.as_json()
+    if args.out:
+        doc["files"] = write_outputs(result, args.out)
+    if args.json:
+        print(json.dumps(_json_safe(doc), indent=2))
+        return 0
+    print(f"Study: {study.name} ({result.trials_complete} trials complete, "
+          f"{result.trials_failed} failed, {result.wall_s:.3g} s, sampler {study.sampler}, "
+          f"seed {study.seed})")
+    objectives = ", ".join(f"{n} ({d})" for n, d in zip(study.objectives, study.directions))
+    print(f"  objectives: {objectives}; mass rule: {study.mass}")
+    print("  Pareto front (on-axis theory; 'full model': the 6-DOF linearisation):")
+    for line in table_lines(result):
+        print("    " + line)
+    sens = result.sensitivity.get("objectives", {})
+    if sens:
+        print("  sensitivity at the best design (change across a tenth of each range):")
+        for name, rows in sens.items():
+            parts = [
+                f"{p} {r['per_tenth_of_range']:+.3g}"
+                for p, r in rows.items()
+                if r["per_tenth_of_range"] is not None
+            ]
+            print(f"    {name}: " + ("; ".join(parts) or "none"))
+    if args.out:
+        print(f"  wrote {', '.join(doc['files'])} to {args.out}")
+    return 0
+
+
+def _integer(name: str, low: int, high: int) -> Callable[[str], int]:
+    """An argparse ``type=``: an integer in [low, high] (``name`` in the message)."""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(
+                f"must be an integer in [{low}, {high}] ({name}); got {_typed(text)}"
+            )
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
+def _add_optimise_parser(sub: Any) -> None:
+    op = sub.add_parser(
+        "optimise",
+        help="the best base and top for a maker's constraints (a study TOML, issue 11)",
+        description=(
+            "Optimise a design whose numbers are ranges (layout: the docstring of "
+            "hovertop.optimise; example: examples/optimise_ferrite_ring.toml) with Optuna: "
+            "every trial on the fast on-axis theory, the best designs confirmed with the full "
+            "model (linearisation). Prints the Pareto front with units; --out writes the "
+            "study storage (resumable), tables, figure and best_design.toml."
+        ),
+    )
+    op.add_argument("spec", metavar="SPEC.toml", help="the study file")
+    op.add_argument("--trials", type=_integer("trials", 1, 1_000_000), help="total trials")
+    op.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler's address")
+    op.add_argument(
+        "--workers", type=_integer("workers", 1, 4096), default=1,
+        help="local worker processes (default 1: in this process)",
+    )
+    op.add_argument("--seed", type=_integer("seed", 0, 2**31 - 1), help="seed")
+    op.add_argument("--out", metavar="DIR", help="study storage (resumable) and outputs")
+    op.add_argument("--json", action="store_true", help="print JSON instead of text")
+    op.set_defaults(func=_cmd_optimise)
+
+
+# --------------------------------------------------------------------------------------------
 
 
 #: Ranges of the command-line numbers (closed intervals), chosen to hold every physical top
@@ -1846,6 +1940,7 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--out", metavar="DIR", help="write scale.png and scale.json there")
     sc.add_argument("--json", action="store_true", help="print JSON instead of text")
     sc.set_defaults(func=_cmd_scale)
+    _add_optimise_parser(sub)
     return parser
 
 
@@ -1940,7 +2035,7 @@ def _error_kind(exc: BaseException) -> tuple[str, int]:
     return "computation_failed", 1
 
 
-_COMMANDS = ("paper", "window", "simulate", "tilt", "design")
+_COMMANDS = ("paper", "window", "simulate", "tilt", "design", "optimise")
 
 
 def _command_of(argv: Sequence[str]) -> str | None:

@@ -453,8 +453,9 @@ class NoBallastError(HovertopError, ValueError):
     """The mass rule asks for less than the top weighs without its ballast."""
 
 
-def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> Any:
-    """The design with the study's mass rule applied (``doc`` edited in place)."""
+def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> tuple[Any, Any]:
+    """The design with the study's mass rule applied (``doc`` edited in place), and the mass
+    window (m0, at the final inertia to 0.1 % of its width) where the rule computed one."""
     from hovertop.design import _grams_per_m0, _mass_window_near
     from hovertop.equilibrium import equilibrium_mass
     from hovertop.region import FixedInertia
@@ -468,20 +469,27 @@ def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> Any:
         if not target > 0:
             raise NoBallastError(f"the base lifts nothing at {h_m * 1e3:.4g} mm")
         _set_mass(doc, task, target, design)
-        return _load(doc)
+        return _load(doc), None
+    window = None
     if task.mass == "window_middle":
+        previous = None
         for _ in range(4):  # the ballast changes the inertia, the inertia the window: iterate
             s, source, t = _paper_top(design)
-            mw = _mass_window_near(source, FixedInertia(t), t.mass)
-            target = 0.5 * (mw.lower + mw.upper) * _grams_per_m0(s)
-            if abs(target - design.top.mass_kg * 1e3) < 1e-6 * target:
-                break
-            _set_mass(doc, task, target, design)
+            window = _mass_window_near(source, FixedInertia(t), t.mass)
+            middle = 0.5 * (window.lower + window.upper)
+            if previous is not None and abs(middle - previous) < 1e-3 * (
+                window.upper - window.lower
+            ):
+                break  # the inertia's change no longer moves the window
+            previous = middle
+            _set_mass(doc, task, middle * _grams_per_m0(s), design)
             design = _load(doc)
-    return design
+    return design, window
 
 
-def _objective_values(design: Any, objectives: Sequence[str]) -> dict[str, Any]:
+def _objective_values(
+    design: Any, objectives: Sequence[str], window: Any = None
+) -> dict[str, Any]:
     """Every objective of ``design`` from the on-axis theory (SI units), plus hover facts."""
     from hovertop.design import _grams_per_m0, _hover, _mass_window_near, _temperature_margin
     from hovertop.region import FixedInertia
@@ -522,7 +530,7 @@ def _objective_values(design: Any, objectives: Sequence[str]) -> dict[str, Any]:
         out["spin_window_ratio"] = hi / lo
     if {"mass_tolerance_percent", "mass_tolerance_g"} & set(objectives):
         t = hover["top"]
-        mw = _mass_window_near(hover["source"], FixedInertia(t), t.mass)
+        mw = window or _mass_window_near(hover["source"], FixedInertia(t), t.mass)
         out["mass_tolerance_percent"] = mw.tolerance_percent
         out["mass_tolerance_g"] = (mw.upper - mw.lower) * _grams_per_m0(s)
         out["mass_window_g"] = [mw.lower * _grams_per_m0(s), mw.upper * _grams_per_m0(s)]
@@ -583,8 +591,8 @@ def evaluate_trial(task: TrialTask) -> dict[str, Any]:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            design = _apply_mass_rule(doc, task)
-            facts = _objective_values(design, task.objectives)
+            design, window = _apply_mass_rule(doc, task)
+            facts = _objective_values(design, task.objectives, window)
     except (HovertopError, ValueError, ArithmeticError) as exc:
         return {"values": None, "facts": None, "constraints": None, "doc": doc, "error": _line(exc)}
     c = task.constraints
@@ -731,6 +739,7 @@ class StudyResult:
     wall_s: float
     storage: str | None
     best_doc: dict[str, Any] | None = None
+    history: list[dict[str, Any]] = field(default_factory=list)
 
     def as_json(self) -> dict[str, Any]:
         """``pareto``, ``best``, ``baseline``, ``sensitivity`` and the study's facts."""
@@ -958,6 +967,8 @@ def run_study(
     storage = None
     if out_dir is not None:
         path = Path(out_dir)
+        if path.exists() and not path.is_dir():
+            raise _fail(f"--out must be a folder; got {str(path)!r}, a file.")
         path.mkdir(parents=True, exist_ok=True)
         storage = f"sqlite:///{(path / 'study.db').resolve()}"
     ostudy = optuna.create_study(
@@ -993,6 +1004,11 @@ def run_study(
         complete = ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
         failed = len(ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.FAIL,)))
         front = _pareto_trials(study, complete)
+        history = [
+            {"number": t.number, "parameters": dict(t.params), "values": list(t.values),
+             "pareto": t in front}
+            for t in complete
+        ]
         pareto = [_design_entry(study, t.params, t.user_attrs["facts"]) for t in front]
         baseline = None
         if study.has_baseline:
@@ -1034,6 +1050,7 @@ def run_study(
         wall_s=wall,
         storage=storage,
         best_doc=best_doc,
+        history=history,
     )
 
 
@@ -1089,3 +1106,142 @@ def to_toml(doc: dict[str, Any], header: str = "") -> str:
 
 def _tables(value: Any) -> bool:
     return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
+
+
+# --------------------------------------------------------------------------------------------
+# Reporting
+# --------------------------------------------------------------------------------------------
+
+
+def _header(name: str, unit: str) -> str:
+    return f"{name} [{unit}]"
+
+
+def table_lines(result: StudyResult, limit: int = 20) -> list[str]:
+    """The Pareto front (and the baseline) as a text table, units in the headers."""
+    study = result.study
+    cols = [_header(p.name, p.unit) for p in study.parameters]
+    cols += [_header(n, OBJECTIVES[n].unit) for n in study.objectives]
+    cols += ["top_mass_g [g]", "hover_height_m [m]", "full model"]
+    rows = []
+
+    def row(label: str, entry: dict[str, Any]) -> list[str]:
+        cells = [label]
+        cells += [f"{entry['parameters'][p.name]:.5g}" for p in study.parameters]
+        cells += [f"{entry[n]:.5g}" for n in study.objectives]
+        cells += [f"{entry.get('top_mass_g', float('nan')):.5g}"]
+        cells += [f"{entry.get('hover_height_m', float('nan')):.5g}"]
+        full = entry.get("full_model")
+        if not isinstance(full, dict):
+            cells.append("-")
+        elif "error" in full:
+            cells.append("error")
+        else:
+            shown = [f"{n}={full[n]:.4g}" for n in study.objectives if n in full]
+            windows = full.get("spin_window_rpm") or []
+            shown.append(
+                "window " + (f"{windows[0][0]:.0f}-{windows[0][1]:.0f} rpm" if windows else "none")
+            )
+            cells.append(", ".join(shown))
+        return cells
+
+    if result.baseline is not None and "error" not in result.baseline:
+        rows.append(row("baseline", result.baseline))
+    for i, entry in enumerate(result.pareto[:limit]):
+        rows.append(row("best" if i == 0 else f"pareto {i}", entry))
+    head = ["design", *cols]
+    widths = [max(len(head[j]), *(len(r[j]) for r in rows)) if rows else len(head[j]) for j in range(len(head))]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    if len(result.pareto) > limit:
+        lines.append(f"... {len(result.pareto) - limit} more Pareto designs in optimise.json")
+    return lines
+
+
+def best_toml(result: StudyResult) -> str | None:
+    """The best design as a ready-to-run design file (``hovertop design FILE``)."""
+    if result.best_doc is None or result.best is None:
+        return None
+    doc = copy.deepcopy(result.best_doc)
+    doc["name"] = f"{result.study.name}: best design"
+    values = ", ".join(f"{n} = {result.best[n]:.5g} {OBJECTIVES[n].unit}" for n in result.study.objectives)
+    header = (
+        f"Best design of the study {result.study.path or result.study.name} (hovertop optimise,\n"
+        f"seed {result.study.seed}, {result.trials_complete} trials; on-axis theory: {values}).\n"
+        "Run it with: hovertop design FILE"
+    )
+    return to_toml(doc, header)
+
+
+def write_outputs(result: StudyResult, out_dir: str | Path) -> list[str]:
+    """optimise.json, pareto.csv, trials.csv, pareto.png and best_design.toml in ``out_dir``."""
+    import csv
+    import json
+
+    from hovertop import plots
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    study = result.study
+    files = []
+    names = list(study.objectives)
+    with (out / "trials.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["trial", *(_header(p.name, p.unit) for p in study.parameters),
+                    *(_header(n, OBJECTIVES[n].unit) for n in names), "pareto"])
+        for h in result.history:
+            w.writerow([h["number"], *(h["parameters"][p.name] for p in study.parameters),
+                        *h["values"], int(h["pareto"])])
+    files.append("trials.csv")
+    with (out / "pareto.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow([*(_header(p.name, p.unit) for p in study.parameters),
+                    *(_header(n, OBJECTIVES[n].unit) for n in names), "top_mass_g [g]",
+                    "hover_height_m [m]"])
+        for e in result.pareto:
+            w.writerow([*(e["parameters"][p.name] for p in study.parameters),
+                        *(e[n] for n in names), e.get("top_mass_g"), e.get("hover_height_m")])
+    files.append("pareto.csv")
+    if result.history:
+        values = np.array([h["values"] for h in result.history], dtype=float)
+        front = np.array([[e[n] for n in names] for e in result.pareto], dtype=float)
+        param = _most_sensitive(result)
+        parameter = None
+        if param is not None:
+            x = np.array([h["parameters"][param.name] for h in result.history], dtype=float)
+            xf = np.array([e["parameters"][param.name] for e in result.pareto], dtype=float)
+            parameter = (param.name, param.unit, x, xf)
+        base = result.baseline
+        fig = plots.plot_pareto_front(
+            names,
+            [OBJECTIVES[n].unit for n in names],
+            values,
+            front,
+            parameter=parameter,
+            baseline=None if base is None or "error" in base else [base[n] for n in names],
+            best=None if result.best is None else [result.best[n] for n in names],
+        )
+        plots.save(fig, str(out / "pareto.png"))
+        files.append("pareto.png")
+    text = best_toml(result)
+    if text is not None:
+        (out / "best_design.toml").write_text(text)
+        files.append("best_design.toml")
+    with (out / "optimise.json").open("w") as fh:
+        json.dump(_plain(result.as_json()), fh, indent=2)
+    files.append("optimise.json")
+    return files
+
+
+def _most_sensitive(result: StudyResult) -> Parameter | None:
+    """The parameter with the largest effect on the first objective (else the first range)."""
+    numeric = [p for p in result.study.parameters if p.choices is None]
+    if not numeric:
+        return None
+    rows = result.sensitivity.get("objectives", {}).get(result.study.objectives[0], {})
+
+    def size(p: Parameter) -> float:
+        v = rows.get(p.name, {}).get("per_tenth_of_range")
+        return abs(v) if v is not None else -1.0
+
+    return max(numeric, key=size)

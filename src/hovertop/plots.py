@@ -28,6 +28,7 @@ __all__ = [
     "new_figure",
     "plot_mass_region",
     "plot_mode_frequencies",
+    "plot_pareto_front",
     "plot_scaling",
     "plot_stability_region",
 ]
@@ -571,4 +572,70 @@ def plot_scaling(
             textcoords="offset points",
         )
     ax_l.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def plot_pareto_front(
+    names: Sequence[str],
+    units: Sequence[str],
+    values: FloatArray,
+    front: FloatArray,
+    parameter: tuple[str, str, FloatArray, FloatArray] | None = None,
+    baseline: Sequence[float] | None = None,
+    best: Sequence[float] | None = None,
+) -> Figure:
+    """An optimisation's trials and Pareto front (``hovertop optimise``), SI units.
+
+    Parameters
+    ----------
+    names, units : sequence of str
+        The objectives' names and units (first two plotted against each other; with one
+        objective, its value against the trial number).
+    values : ndarray, shape (n, k)
+        Objective values of every complete trial, in trial order.
+    front : ndarray, shape (p, k)
+        The Pareto front's values.
+    parameter : (name, unit, x, x_front), optional
+        A parameter (its values at every trial and on the front) for a second panel of the
+        first objective against it.
+    baseline, best : sequence of float, optional
+        The spec's own design and the best design (each k values).
+
+    Returns
+    -------
+    Figure
+    """
+    fig, axes = new_figure(ncols=2 if parameter is not None else 1, size=(11.0, 4.6))
+    ax = axes[0]
+    vals = np.asarray(values, dtype=float).reshape(-1, len(names))
+    fr = np.asarray(front, dtype=float).reshape(-1, len(names))
+    label0 = f"{names[0]} [{units[0]}]"
+    if len(names) >= 2:
+        label1 = f"{names[1]} [{units[1]}]"
+        ax.scatter(vals[:, 1], vals[:, 0], s=10, color="0.6", label="trials")
+        order = np.argsort(fr[:, 1])
+        ax.plot(fr[order, 1], fr[order, 0], "o-", color="tab:blue", ms=4, label="Pareto front")
+        ax.set(xlabel=label1, ylabel=label0)
+        if baseline is not None:
+            ax.plot(baseline[1], baseline[0], "*", color="tab:red", ms=12, label="baseline")
+        if best is not None:
+            ax.plot(best[1], best[0], "s", color="tab:green", ms=7, mfc="none", label="best")
+    else:
+        n = np.arange(vals.shape[0])
+        ax.scatter(n, vals[:, 0], s=10, color="0.6", label="trials")
+        ax.set(xlabel="trial", ylabel=label0)
+        if baseline is not None:
+            ax.axhline(baseline[0], color="tab:red", ls="--", lw=0.8, label="baseline")
+        if best is not None:
+            ax.axhline(best[0], color="tab:green", ls=":", lw=1.0, label="best")
+    ax.set_title("trials and Pareto front")
+    ax.legend(fontsize=8)
+    if parameter is not None:
+        name, unit, x, x_front = parameter
+        ax2 = axes[1]
+        ax2.scatter(x, vals[:, 0], s=10, color="0.6", label="trials")
+        ax2.scatter(x_front, fr[:, 0], s=18, color="tab:blue", label="Pareto front")
+        ax2.set(xlabel=f"{name} [{unit}]", ylabel=label0)
+        ax2.set_title(f"{names[0]} against {name}")
+        ax2.legend(fontsize=8)
     return fig
