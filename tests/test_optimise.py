@@ -39,11 +39,16 @@ def test_pareto_front_is_the_paper_trade_off(paper_result) -> None:  # type: ign
     ratio = np.array([p["spin_window_ratio"] for p in front])
     lower = np.array([p["spin_window_lower_rpm"] for p in front])
     order = np.argsort(a)
-    assert np.all(np.diff(ratio[order]) < 0) and np.all(np.diff(lower[order]) < 0)
+    assert np.all(np.diff(ratio[order]) < 0)
+    assert np.all(np.diff(lower[order]) < 0)
     coefficient = ratio * a / R_LOOP_M
     # the paper states the law to two digits ("~ 0.66"); over a = 0.05-0.4 R at h = 0.55 R the
-    # exact windows give 0.665-0.71 (a larger top widens it a little), so +-0.06
+    # exact windows give 0.665-0.71 (a larger top widens it a little), so +-0.06 pointwise
     assert np.all(np.abs(coefficient - 0.66) < 0.06)
+    # least-squares fit of ratio = C R / a over the front: within 0.02 of 0.66 (two quoted
+    # digits, and the 0.009 by which h = 0.55 R lies above the height where C = 0.66)
+    fit = np.sum(ratio * R_LOOP_M / a) / np.sum((R_LOOP_M / a) ** 2)
+    assert fit == pytest.approx(0.66, abs=0.02)
 
 
 def test_front_matches_the_window_code_and_the_paper(paper_result) -> None:  # type: ignore[no-untyped-def]
@@ -86,8 +91,7 @@ def test_full_model_confirms_the_on_axis_window(paper_result) -> None:  # type: 
 def test_seeded_study_is_deterministic() -> None:
     study = load_study(PAPER_STUDY)
     runs = [
-        run_study(study, trials=10, workers=1, confirm=False, sensitivity=False)
-        for _ in range(2)
+        run_study(study, trials=10, workers=1, confirm=False, sensitivity=False) for _ in range(2)
     ]
     two = run_study(study, trials=10, workers=2, confirm=False, sensitivity=False)
     params = [[h["parameters"] for h in r.history] for r in (*runs, two)]
@@ -100,20 +104,22 @@ def test_resumes_from_its_storage(tmp_path: Path) -> None:
     study = load_study(PAPER_STUDY)
     first = run_study(study, trials=8, out_dir=tmp_path, confirm=False, sensitivity=False)
     again = run_study(study, trials=12, out_dir=tmp_path, confirm=False, sensitivity=False)
-    assert first.trials_complete == 8 and again.trials_complete == 12
-    assert [h["parameters"] for h in again.history[:8]] == [
-        h["parameters"] for h in first.history
-    ]
+    assert first.trials_complete == 8
+    assert again.trials_complete == 12
+    assert [h["parameters"] for h in again.history[:8]] == [h["parameters"] for h in first.history]
 
 
-def test_cli_writes_a_runnable_best_design(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_writes_a_runnable_best_design(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "out"
     status = main(["optimise", str(PAPER_STUDY), "--trials", "8", "--out", str(out), "--json"])
     assert status == 0
     doc = json.loads(capsys.readouterr().out)
     for key in ("pareto", "best", "baseline", "sensitivity"):
         assert key in doc
-    assert "spin_window_ratio" in doc["best"] and "spin_window_ratio" in doc["baseline"]
+    assert "spin_window_ratio" in doc["best"]
+    assert "spin_window_ratio" in doc["baseline"]
     assert set(doc["files"]) >= {"pareto.png", "best_design.toml", "optimise.json", "pareto.csv"}
     design = load_design(out / "best_design.toml")  # ready to run: `hovertop design FILE`
     a = doc["best"]["parameters"]["top.radius_m"]
@@ -121,7 +127,9 @@ def test_cli_writes_a_runnable_best_design(tmp_path: Path, capsys: pytest.Captur
     assert design.top.mass_kg * 1e3 == pytest.approx(doc["best"]["top_mass_g"], rel=1e-12)
     status = main(["optimise", str(PAPER_STUDY), "--trials", "8", "--out", str(out)])
     text = capsys.readouterr().out
-    assert status == 0 and "spin_window_ratio [1]" in text and "top.radius_m [m]" in text
+    assert status == 0
+    assert "spin_window_ratio [1]" in text
+    assert "top.radius_m [m]" in text
 
 
 def test_toml_round_trip() -> None:
@@ -137,7 +145,9 @@ def test_toml_round_trip() -> None:
     assert tomllib.loads(to_toml(doc, "header\nline")) == doc
 
 
-def _spec(tmp_path: Path, optimise: str, top: str = "radius_m = { min = 0.01, max = 0.02 }") -> Path:
+def _spec(
+    tmp_path: Path, optimise: str, top: str = "radius_m = { min = 0.01, max = 0.02 }"
+) -> Path:
     text = PAPER_STUDY.read_text()
     head = text[: text.index("[top]")]
     path = tmp_path / "s.toml"
@@ -163,7 +173,9 @@ def _spec(tmp_path: Path, optimise: str, top: str = "radius_m = { min = 0.01, ma
         ('objectives = ["spin_window_ratio"]\nmass = "hover"', None, r"needs optimise.hover"),
     ],
 )
-def test_bad_input_is_one_clear_line(tmp_path: Path, optimise: str, top: str | None, match: str) -> None:
+def test_bad_input_is_one_clear_line(
+    tmp_path: Path, optimise: str, top: str | None, match: str
+) -> None:
     import importlib.util
 
     if "hover_time_s" in optimise and importlib.util.find_spec("hovertop.air") is not None:
@@ -177,5 +189,45 @@ def test_cli_bad_input_exit_status(tmp_path: Path, capsys: pytest.CaptureFixture
     path = _spec(tmp_path, 'objectives = ["speed"]')
     assert main(["optimise", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "unknown objective" in err[0]
+    assert len(err) == 1
+    assert "unknown objective" in err[0]
     assert main(["optimise", str(PAPER_STUDY), "--trials", "0"]) == 2
+
+
+def test_constraints_keep_the_front_feasible(tmp_path: Path) -> None:
+    """A range of hover heights with a ceiling: no design above it reaches the front."""
+    path = _spec(
+        tmp_path,
+        'objectives = ["spin_window_ratio"]\nmass = "hover"\n'
+        "hover_height_m = { min = 0.026, max = 0.031 }\nmax_hover_height_m = 0.028\n"
+        "trials = 12\nconfirm = 0",
+        "radius_m = 0.0125",
+    )
+    result = run_study(load_study(path), sensitivity=False)
+    assert result.pareto
+    heights = [h["parameters"]["optimise.hover_height_m"] for h in result.history]
+    assert max(heights) > 0.028  # the sampler did try beyond the ceiling
+    for entry in result.pareto:
+        # the hover height is the one asked (mass fixed by the hover), to the root's accuracy
+        assert entry["hover_height_m"] <= 0.028 + 1e-9
+
+
+def test_ferrite_study_baseline_is_the_example() -> None:
+    """The shipped ferrite study's baseline (its `value`s, as built) is examples/ferrite_ring:
+    the same top mass and the same mass tolerance as `hovertop design` reports for it."""
+    from hovertop.design import _hover, _mass_window_near
+    from hovertop.optimise import _task, evaluate_trial
+    from hovertop.region import FixedInertia
+
+    study = load_study(EXAMPLES / "optimise_ferrite_ring.toml")
+    assert study.has_baseline
+    task = replace(_task(study, {p.name: p.value for p in study.parameters}), mass="as_built")
+    result = evaluate_trial(task)
+    example = load_design(EXAMPLES / "ferrite_ring.toml")
+    hover = _hover(example, example.base, example.top)
+    window = _mass_window_near(hover["source"], FixedInertia(hover["top"]), hover["top"].mass)
+    assert result["facts"]["top_mass_g"] == pytest.approx(example.top.mass_kg * 1e3, rel=1e-12)
+    # the same file read two ways: equal to rounding
+    assert result["values"]["mass_tolerance_percent"] == pytest.approx(
+        window.tolerance_percent, rel=1e-9
+    )

@@ -1618,10 +1618,14 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(_json_safe(doc), indent=2))
         return 0
-    print(f"Study: {study.name} ({result.trials_complete} trials complete, "
-          f"{result.trials_failed} failed, {result.wall_s:.3g} s, sampler {study.sampler}, "
-          f"seed {study.seed})")
-    objectives = ", ".join(f"{n} ({d})" for n, d in zip(study.objectives, study.directions))
+    print(
+        f"Study: {study.name} ({result.trials_complete} trials complete, "
+        f"{result.trials_failed} failed, {result.wall_s:.3g} s, sampler {study.sampler}, "
+        f"seed {study.seed})"
+    )
+    objectives = ", ".join(
+        f"{n} ({d})" for n, d in zip(study.objectives, study.directions, strict=True)
+    )
     print(f"  objectives: {objectives}; mass rule: {study.mass}")
     print("  Pareto front (on-axis theory; 'full model': the 6-DOF linearisation):")
     for line in table_lines(result):
@@ -1675,7 +1679,9 @@ def _add_optimise_parser(sub: Any) -> None:
     op.add_argument("--trials", type=_integer("trials", 1, 1_000_000), help="total trials")
     op.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler's address")
     op.add_argument(
-        "--workers", type=_integer("workers", 1, 4096), default=1,
+        "--workers",
+        type=_integer("workers", 1, 4096),
+        default=1,
         help="local worker processes (default 1: in this process)",
     )
     op.add_argument("--seed", type=_integer("seed", 0, 2**31 - 1), help="seed")

@@ -110,6 +110,7 @@ _OPTIMISE_KEYS = (
     "confirm",
 )
 _MASS_MODES = ("as_built", "hover", "window_middle")
+_CONSTRAINT_KEYS = ("max_top_mass_g", "min_top_mass_g", "max_hover_height_m", "min_hover_height_m")
 _SAMPLERS = ("tpe", "nsga2")
 
 
@@ -162,7 +163,8 @@ class Parameter:
 
         if self.choices is not None:
             return optuna.distributions.CategoricalDistribution(list(self.choices))
-        assert self.low is not None and self.high is not None
+        assert self.low is not None
+        assert self.high is not None
         return optuna.distributions.FloatDistribution(
             self.low, self.high, log=self.log, step=self.step
         )
@@ -199,9 +201,7 @@ _RANGE_KEYS = ("min", "max", "log", "step", "value")
 
 
 def _is_range(value: Any) -> bool:
-    return isinstance(value, dict) and (
-        "choices" in value or ("min" in value and "max" in value)
-    )
+    return isinstance(value, dict) and ("choices" in value or ("min" in value and "max" in value))
 
 
 def _real(value: Any, where: str) -> float:
@@ -273,7 +273,9 @@ def load_study(path: str | Path) -> Study:
         with p.open("rb") as fh:
             doc = tomllib.load(fh)
     except OSError as exc:
-        raise _fail(f"SPEC must be a readable TOML file; got {str(p)!r} ({exc.strerror}).") from None
+        raise _fail(
+            f"SPEC must be a readable TOML file; got {str(p)!r} ({exc.strerror})."
+        ) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise _fail(f"SPEC {str(p)!r} is not valid UTF-8 TOML: {exc}.") from None
     opt = doc.pop("optimise", None)
@@ -281,9 +283,7 @@ def load_study(path: str | Path) -> Study:
         raise _fail(f"SPEC {str(p)!r} needs an [optimise] section (objectives, trials, ...).")
     unknown = sorted(set(opt) - set(_OPTIMISE_KEYS))
     if unknown:
-        raise _fail(
-            f"optimise has no key {unknown[0]!r}; valid keys: {', '.join(_OPTIMISE_KEYS)}."
-        )
+        raise _fail(f"optimise has no key {unknown[0]!r}; valid keys: {', '.join(_OPTIMISE_KEYS)}.")
     raw = opt.get("objectives")
     if not isinstance(raw, list) or not raw:
         raise _fail(
@@ -314,7 +314,7 @@ def load_study(path: str | Path) -> Study:
     parameters = _find_ranges(doc, ())
     hover_height: float | None = None
     hh = opt.get("hover_height_m")
-    if _is_range(hh):
+    if isinstance(hh, dict) and _is_range(hh):
         parameters.append(_parameter(hh, ("optimise", "hover_height_m")))
     elif hh is not None:
         hover_height = _real(hh, "optimise.hover_height_m")
@@ -340,7 +340,7 @@ def load_study(path: str | Path) -> Study:
     elif mass != "as_built" and not (isinstance(doc.get("top"), dict) and "mass_g" in doc["top"]):
         raise _fail(f"optimise.mass = {mass!r} needs a top with mass_g or [[top.part]] entries.")
     constraints = {}
-    for key in ("max_top_mass_g", "min_top_mass_g", "min_hover_height_m", "max_hover_height_m"):
+    for key in _CONSTRAINT_KEYS:
         if key in opt:
             constraints[key] = _real(opt[key], f"optimise.{key}")
     sampler = opt.get("sampler", "tpe" if len(names) == 1 else "nsga2")
@@ -487,9 +487,7 @@ def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> tuple[Any, Any]:
     return design, window
 
 
-def _objective_values(
-    design: Any, objectives: Sequence[str], window: Any = None
-) -> dict[str, Any]:
+def _objective_values(design: Any, objectives: Sequence[str], window: Any = None) -> dict[str, Any]:
     """Every objective of ``design`` from the on-axis theory (SI units), plus hover facts."""
     from hovertop.design import _grams_per_m0, _hover, _mass_window_near, _temperature_margin
     from hovertop.region import FixedInertia
@@ -606,7 +604,14 @@ def evaluate_trial(task: TrialTask) -> dict[str, Any]:
     if "min_hover_height_m" in c:
         constraints.append(c["min_hover_height_m"] - facts["hover_height_m"])
     values = {k: float(facts[k]) for k in task.objectives}
-    return {"values": values, "facts": facts, "constraints": constraints, "doc": doc, "error": None}
+    return {
+        "values": values,
+        "facts": facts,
+        "constraints": constraints,
+        "constraint_names": [k for k in _CONSTRAINT_KEYS if k in c],
+        "doc": doc,
+        "error": None,
+    }
 
 
 def _line(exc: BaseException) -> str:
@@ -657,7 +662,9 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     out: dict[str, Any] = {"model": "six-degree-of-freedom linearisation (hovertop.linearize)"}
     system = System(source, t)
     eq = full_equilibrium(system, [0.0, 0.0, hover["height"]])
-    top_spin = 1.5 * max(hi for _, hi in hover["windows_rad_s"]) / w0 if hover["windows_rad_s"] else 60.0
+    top_spin = (
+        1.5 * max(hi for _, hi in hover["windows_rad_s"]) / w0 if hover["windows_rad_s"] else 60.0
+    )
     full = numerical_spin_windows(system, spin_max=top_spin, n_scan=60, equilibrium=eq, rtol=1e-6)
     out["spin_window_rpm"] = [
         [rad_per_s_to_rpm(w.lower * w0), rad_per_s_to_rpm(w.upper * w0)] for w in full
@@ -676,7 +683,9 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
                 ws = spin_windows(top_m, source.axial_field(h))
                 # spins across the on-axis window (and just outside it) at this mass
                 spins = [
-                    w.lower + f * (w.upper - w.lower) for w in ws for f in (0.02, 0.25, 0.5, 0.75, 0.98)
+                    w.lower + f * (w.upper - w.lower)
+                    for w in ws
+                    for f in (0.02, 0.25, 0.5, 0.75, 0.98)
                 ] or [0.5 * (hover["windows_rad_s"][0][0] + hover["windows_rad_s"][0][1]) / w0]
                 if _full_stable(source, top_m, spins, h):
                     return True
@@ -785,17 +794,14 @@ def _task(study: Study, params: dict[str, float], doc: dict[str, Any] | None = N
     )
 
 
-def _sampler(study: Study, constraints: bool) -> Any:
+def _sampler(study: Study) -> Any:
+    """The seeded sampler; constraints reach it through ``Trial.set_constraint`` (Optuna 5)."""
     import optuna
 
-    func = (lambda t: t.user_attrs.get("constraints") or [0.0]) if constraints else None
     if study.sampler == "nsga2":
-        return optuna.samplers.NSGAIISampler(
-            population_size=study.population, seed=study.seed, constraints_func=func
-        )
+        return optuna.samplers.NSGAIISampler(population_size=study.population, seed=study.seed)
     return optuna.samplers.TPESampler(
-        seed=study.seed, n_startup_trials=min(10, study.trials), multivariate=True,
-        constraints_func=func,
+        seed=study.seed, n_startup_trials=min(10, study.trials), multivariate=True
     )
 
 
@@ -803,9 +809,7 @@ def _record(study: Any, trial_number: int, result: dict[str, Any]) -> None:
     """Tell Optuna one trial's outcome, with its facts as user attributes."""
     import optuna
 
-    trial_id = study._storage.get_trial_id_from_study_id_trial_number(
-        study._study_id, trial_number
-    )
+    trial_id = study._storage.get_trial_id_from_study_id_trial_number(study._study_id, trial_number)
     storage = study._storage
     if result["error"] is not None:
         storage.set_trial_user_attr(trial_id, "error", result["error"])
@@ -814,6 +818,10 @@ def _record(study: Any, trial_number: int, result: dict[str, Any]) -> None:
     storage.set_trial_user_attr(trial_id, "facts", _plain(result["facts"]))
     storage.set_trial_user_attr(trial_id, "doc", result["doc"])
     storage.set_trial_user_attr(trial_id, "constraints", result["constraints"])
+    names = [k for k in _CONSTRAINT_KEYS if k in result["constraint_names"]]
+    trial = optuna.trial.Trial(study, trial_id)
+    for key, value in zip(names, result["constraints"], strict=True):
+        trial.set_constraint(key, float(value))
     values = [result["values"][n] for n in result["values"]]
     study.tell(trial_number, values)
 
@@ -881,7 +889,8 @@ def _sensitivity(
     for p in study.parameters:
         if p.choices is not None:
             continue
-        assert p.low is not None and p.high is not None
+        assert p.low is not None
+        assert p.high is not None
         x = float(best_params[p.name])
         h = fraction * (p.high - p.low)
         lo, hi = max(p.low, x - h), min(p.high, x + h)
@@ -897,14 +906,15 @@ def _sensitivity(
         "objectives": {},
     }
     for n in study.objectives:
-        rows = {}
+        rows: dict[str, dict[str, Any]] = {}
         for i, (p, lo, hi) in enumerate(where):
             a, b = results[2 * i], results[2 * i + 1]
             if a["values"] is None or b["values"] is None or hi == lo:
                 rows[p.name] = {"per_unit": None, "per_tenth_of_range": None, "unit": None}
                 continue
             d = (b["values"][n] - a["values"][n]) / (hi - lo)
-            assert p.low is not None and p.high is not None
+            assert p.low is not None
+            assert p.high is not None
             rows[p.name] = {
                 "per_unit": d,
                 "per_tenth_of_range": d * 0.1 * (p.high - p.low),
@@ -971,11 +981,12 @@ def run_study(
             raise _fail(f"--out must be a folder; got {str(path)!r}, a file.")
         path.mkdir(parents=True, exist_ok=True)
         storage = f"sqlite:///{(path / 'study.db').resolve()}"
+    directions: list[Any] = list(study.directions)  # "maximize" / "minimize"
     ostudy = optuna.create_study(
         study_name=f"{study.name} (seed {study.seed})",
         storage=storage,
-        sampler=_sampler(study, bool(study.constraints)),
-        directions=list(study.directions),
+        sampler=_sampler(study),
+        directions=directions,
         load_if_exists=True,
     )
     distributions = {p.name: p.distribution() for p in study.parameters}
@@ -996,8 +1007,8 @@ def run_study(
         while done < total:
             asked = [ostudy.ask(distributions) for _ in range(min(study.batch, total - done))]
             results = list(executor.map(evaluate_trial, [_task(study, t.params) for t in asked]))
-            for t, r in zip(asked, results, strict=True):
-                _record(ostudy, t.number, r)
+            for asked_trial, r in zip(asked, results, strict=True):
+                _record(ostudy, asked_trial.number, r)
             done += len(asked)
             say(f"{done}/{total} trials")
         wall = time.perf_counter() - t0
@@ -1005,14 +1016,18 @@ def run_study(
         failed = len(ostudy.get_trials(deepcopy=False, states=(optuna.trial.TrialState.FAIL,)))
         front = _pareto_trials(study, complete)
         history = [
-            {"number": t.number, "parameters": dict(t.params), "values": list(t.values),
-             "pareto": t in front}
+            {
+                "number": t.number,
+                "parameters": dict(t.params),
+                "values": list(t.values),
+                "pareto": t in front,
+            }
             for t in complete
         ]
         pareto = [_design_entry(study, t.params, t.user_attrs["facts"]) for t in front]
         baseline = None
         if study.has_baseline:
-            base_params = {p.name: p.value for p in study.parameters}
+            base_params = {p.name: float(p.value or 0.0) for p in study.parameters}
             task = _task(study, base_params)
             if study.mass == "window_middle":  # the baseline as built
                 task = replace(task, mass="as_built")
@@ -1038,7 +1053,12 @@ def run_study(
                 best = dict(pareto[0])
             if sensitivity:
                 say("sensitivities at the best design")
-                sens = _sensitivity(study, front[0].params, dict(zip(study.objectives, front[0].values, strict=True)), executor)
+                sens = _sensitivity(
+                    study,
+                    front[0].params,
+                    dict(zip(study.objectives, front[0].values, strict=True)),
+                    executor,
+                )
     return StudyResult(
         study=study,
         pareto=pareto,
@@ -1058,7 +1078,7 @@ def _confirm(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, Any]:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return _plain(confirm_design(doc, objectives))  # type: ignore[no-any-return]
+            return dict(_plain(confirm_design(doc, objectives)))
     except (HovertopError, ValueError, ArithmeticError) as exc:
         return {"error": _line(exc)}
 
@@ -1091,8 +1111,9 @@ def to_toml(doc: dict[str, Any], header: str = "") -> str:
         for k, v in node.items():
             name = f"{prefix}.{k}" if prefix else k
             if isinstance(v, dict):
-                lines.append("")
-                lines.append(f"[{name}]")
+                if any(not isinstance(x, dict) and not _tables(x) for x in v.values()) or not v:
+                    lines.append("")
+                    lines.append(f"[{name}]")
                 table(v, name)
             elif _tables(v):
                 for item in v:
@@ -1150,7 +1171,10 @@ def table_lines(result: StudyResult, limit: int = 20) -> list[str]:
     for i, entry in enumerate(result.pareto[:limit]):
         rows.append(row("best" if i == 0 else f"pareto {i}", entry))
     head = ["design", *cols]
-    widths = [max(len(head[j]), *(len(r[j]) for r in rows)) if rows else len(head[j]) for j in range(len(head))]
+    widths = [
+        max(len(head[j]), *(len(r[j]) for r in rows)) if rows else len(head[j])
+        for j in range(len(head))
+    ]
     lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
     if len(result.pareto) > limit:
@@ -1164,7 +1188,9 @@ def best_toml(result: StudyResult) -> str | None:
         return None
     doc = copy.deepcopy(result.best_doc)
     doc["name"] = f"{result.study.name}: best design"
-    values = ", ".join(f"{n} = {result.best[n]:.5g} {OBJECTIVES[n].unit}" for n in result.study.objectives)
+    values = ", ".join(
+        f"{n} = {result.best[n]:.5g} {OBJECTIVES[n].unit}" for n in result.study.objectives
+    )
     header = (
         f"Best design of the study {result.study.path or result.study.name} (hovertop optimise,\n"
         f"seed {result.study.seed}, {result.trials_complete} trials; on-axis theory: {values}).\n"
@@ -1187,20 +1213,43 @@ def write_outputs(result: StudyResult, out_dir: str | Path) -> list[str]:
     names = list(study.objectives)
     with (out / "trials.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["trial", *(_header(p.name, p.unit) for p in study.parameters),
-                    *(_header(n, OBJECTIVES[n].unit) for n in names), "pareto"])
+        w.writerow(
+            [
+                "trial",
+                *(_header(p.name, p.unit) for p in study.parameters),
+                *(_header(n, OBJECTIVES[n].unit) for n in names),
+                "pareto",
+            ]
+        )
         for h in result.history:
-            w.writerow([h["number"], *(h["parameters"][p.name] for p in study.parameters),
-                        *h["values"], int(h["pareto"])])
+            w.writerow(
+                [
+                    h["number"],
+                    *(h["parameters"][p.name] for p in study.parameters),
+                    *h["values"],
+                    int(h["pareto"]),
+                ]
+            )
     files.append("trials.csv")
     with (out / "pareto.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow([*(_header(p.name, p.unit) for p in study.parameters),
-                    *(_header(n, OBJECTIVES[n].unit) for n in names), "top_mass_g [g]",
-                    "hover_height_m [m]"])
+        w.writerow(
+            [
+                *(_header(p.name, p.unit) for p in study.parameters),
+                *(_header(n, OBJECTIVES[n].unit) for n in names),
+                "top_mass_g [g]",
+                "hover_height_m [m]",
+            ]
+        )
         for e in result.pareto:
-            w.writerow([*(e["parameters"][p.name] for p in study.parameters),
-                        *(e[n] for n in names), e.get("top_mass_g"), e.get("hover_height_m")])
+            w.writerow(
+                [
+                    *(e["parameters"][p.name] for p in study.parameters),
+                    *(e[n] for n in names),
+                    e.get("top_mass_g"),
+                    e.get("hover_height_m"),
+                ]
+            )
     files.append("pareto.csv")
     if result.history:
         values = np.array([h["values"] for h in result.history], dtype=float)
