@@ -368,14 +368,21 @@ def load_study(path: str | Path) -> Study:
 
 
 def _require_module(objective: str) -> None:
+    """Refuse, in one line, an objective whose module is missing or not yet wired in."""
     import importlib.util
 
     module = _NEEDS_MODULE.get(objective)
-    if module is not None and importlib.util.find_spec(module) is None:
+    if module is None:
+        return
+    if importlib.util.find_spec(module) is None:
         raise _fail(
             f"objective {objective} needs {module}, which this installation of hovertop does "
             "not have yet; remove it from optimise.objectives."
         )
+    raise _fail(  # pragma: no cover - the modules are added on other branches
+        f"objective {objective}: {module} exists, but hovertop.optimise does not call it yet "
+        "(issue 11, left for the merge); remove it from optimise.objectives."
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -561,9 +568,8 @@ def _objective_values(design: Any, objectives: Sequence[str], window: Any = None
             closing.tilt_max if closing.tilt_deg is None else float(closing.tilt_deg)
         )
     for name in ("hover_time_s", "capture_probability"):
-        if name in objectives:  # pragma: no cover - the modules are not in this tree yet
+        if name in objectives:  # pragma: no cover - refused by load_study
             _require_module(name)
-            raise _fail(f"objective {name}: {_NEEDS_MODULE[name]} has no optimiser hook yet.")
     return out
 
 
