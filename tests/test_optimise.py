@@ -113,7 +113,9 @@ def test_cli_writes_a_runnable_best_design(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "out"
-    status = main(["optimise", str(PAPER_STUDY), "--trials", "8", "--out", str(out), "--json"])
+    spec = tmp_path / "study.toml"  # the paper study without full-model confirmations (speed)
+    spec.write_text(PAPER_STUDY.read_text().replace("confirm = 2", "confirm = 0"))
+    status = main(["optimise", str(spec), "--trials", "8", "--out", str(out), "--json"])
     assert status == 0
     doc = json.loads(capsys.readouterr().out)
     for key in ("pareto", "best", "baseline", "sensitivity"):
@@ -125,7 +127,7 @@ def test_cli_writes_a_runnable_best_design(
     a = doc["best"]["parameters"]["top.radius_m"]
     assert design.top.I3_kgm2 == pytest.approx(0.5 * design.top.mass_kg * a * a, rel=1e-12)
     assert design.top.mass_kg * 1e3 == pytest.approx(doc["best"]["top_mass_g"], rel=1e-12)
-    status = main(["optimise", str(PAPER_STUDY), "--trials", "8", "--out", str(out)])
+    status = main(["optimise", str(spec), "--trials", "8", "--out", str(out)])  # resumes
     text = capsys.readouterr().out
     assert status == 0
     assert "spin_window_ratio [1]" in text
