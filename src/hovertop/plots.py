@@ -623,7 +623,7 @@ def plot_pareto_front(
     else:
         n = np.arange(vals.shape[0])
         ax.scatter(n, vals[:, 0], s=10, color="0.6", label="trials")
-        ax.set(xlabel="trial", ylabel=label0)
+        ax.set(xlabel="complete trial (in order)", ylabel=label0)
         if baseline is not None:
             ax.axhline(baseline[0], color="tab:red", ls="--", lw=0.8, label="baseline")
         if best is not None:
@@ -636,6 +636,6 @@ def plot_pareto_front(
         ax2.scatter(x, vals[:, 0], s=10, color="0.6", label="trials")
         ax2.scatter(x_front, fr[:, 0], s=18, color="tab:blue", label="Pareto front")
         ax2.set(xlabel=f"{name} [{unit}]", ylabel=label0)
-        ax2.set_title(f"{names[0]} against {name}")
+        ax2.set_title(f"against {name}", fontsize=10)
         ax2.legend(fontsize=8)
     return fig
