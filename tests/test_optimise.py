@@ -233,3 +233,20 @@ def test_ferrite_study_baseline_is_the_example() -> None:
     assert result["values"]["mass_tolerance_percent"] == pytest.approx(
         window.tolerance_percent, rel=1e-9
     )
+
+
+def test_trials_left_running_by_an_interrupt_are_evaluated(tmp_path: Path) -> None:
+    """A run killed between ask() and tell() leaves RUNNING trials; the next run tells them."""
+    import optuna
+
+    study = load_study(PAPER_STUDY)
+    stored = optuna.create_study(
+        study_name=f"{study.name} (seed {study.seed})",
+        storage=f"sqlite:///{tmp_path / 'study.db'}",
+        directions=list(study.directions),
+    )
+    left = stored.ask({p.name: p.distribution() for p in study.parameters})
+    result = run_study(study, trials=4, out_dir=tmp_path, confirm=False, sensitivity=False)
+    assert result.trials_complete == 4
+    assert result.history[0]["number"] == left.number
+    assert result.history[0]["parameters"] == left.params
