@@ -90,7 +90,7 @@ OBJECTIVES: dict[str, Objective] = {
 }
 
 #: Objectives that need a module other helpers add; without it the study stops with this.
-_NEEDS_MODULE = {"hover_time_s": "hovertop.air", "capture_probability": "hovertop.launch"}
+_NEEDS_MODULE = {"capture_probability": "hovertop.launch"}
 _MARGIN_CAP_K = 200.0  # design._temperature_margin reports None beyond 200 K: counted as 200
 
 _OPTIMISE_KEYS = (
@@ -567,9 +567,13 @@ def _objective_values(design: Any, objectives: Sequence[str], window: Any = None
         out["closing_tilt_deg"] = (
             closing.tilt_max if closing.tilt_deg is None else float(closing.tilt_deg)
         )
-    for name in ("hover_time_s", "capture_probability"):
-        if name in objectives:  # pragma: no cover - refused by load_study
-            _require_module(name)
+    if "hover_time_s" in objectives:  # quasi-static spin-down through the window (hovertop.air)
+        from hovertop.design import hover_time_report
+
+        hover_time = hover_time_report(design)["hover_time_s"]
+        out["hover_time_s"] = 0.0 if hover_time is None else float(hover_time)
+    if "capture_probability" in objectives:  # pragma: no cover - refused by load_study
+        _require_module("capture_probability")
     return out
 
 
