@@ -31,14 +31,17 @@ from hovertop._validation import FloatArray
 
 __all__ = [
     "angular_velocity",
+    "axial_rate",
     "axis",
     "coupling_points",
     "damping_flow",
     "derivative",
     "energy",
     "force_torque",
+    "free_flight",
     "friction",
     "jz",
+    "mechanical_spin",
     "physical_derivatives_many",
     "points_many",
 ]
@@ -96,6 +99,8 @@ axis = _get("axis", model.axis)
 node_lever = _get("node_lever", model.node_lever)
 coupling_points = _get("coupling_points", model.coupling_points)
 force_torque = _get("force_torque", model.force_torque)
+axial_rate = _get("axial_rate", model.axial_rate)
+mechanical_spin = _get("mechanical_spin", model.mechanical_spin)
 angular_velocity = _get("angular_velocity", model.angular_velocity)
 friction = _get("friction", model.friction)
 dissipation = _get("dissipation", model.dissipation)
@@ -105,6 +110,7 @@ energy = _get("energy", model.energy)
 jz = _get("jz", model.jz)
 spin_decay = _get("spin_decay", model.spin_decay)
 damping_flow = _get("damping_flow", model.damping_flow)
+free_flight = _get("free_flight", model.free_flight)
 
 
 @numba.njit(cache=True)
@@ -153,7 +159,7 @@ def physical_derivatives_many(
 ) -> FloatArray:
     """:func:`hovertop.model.physical_derivative` for k states: (dr, dv, dn, dL), shape (k, 12).
 
-    params (k, 11) (one row per state), r, v, n, L (k, 3), H (k, N, 3), G (k, N, 3, 3).
+    params (k, 12) (one row per state, layout :data:`hovertop.model.PARAMS`), r, v, n, L (k, 3), H (k, N, 3), G (k, N, 3, 3).
     """
     out = np.empty((r.shape[0], 12))
     c = np.ascontiguousarray

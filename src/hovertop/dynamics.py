@@ -90,6 +90,16 @@ class System:
         :class:`~hovertop.coupling.Quadrature`. Flights, statics and linearisation use it.
     damping : Damping
         Friction coefficients (:class:`hovertop.damping.Damping`, paper units); default none.
+    intrinsic : float
+        Intrinsic (electronic) angular momentum s of the magnet along the moment, units of
+        m0 R^2 sqrt(g/R), signed (negative for electron spin: s = mu/gamma_e, see
+        :mod:`hovertop.intrinsic`); default 0, the paper's top. The state's L is then the total
+        angular momentum, ``L . n = I3 Omega_3 + s`` with Omega_3 the body's spin, and the
+        equations are those of :mod:`hovertop.model` with params[11] = s (flights, energy,
+        friction and the linearisation). It lives here, with the other terms of the full
+        model, rather than on :class:`~hovertop.top.Top`, whose consumers (the linear theory of
+        :mod:`hovertop.stability`, the SI conversions) would silently ignore it; the linear
+        theory takes s explicitly (:func:`hovertop.intrinsic.spin_windows_with_intrinsic`).
     """
 
     source: FieldSource
@@ -97,6 +107,7 @@ class System:
     tilt_deg: float = 0.0
     coupling: Coupling = POINT_DIPOLE
     damping: Damping = NO_DAMPING
+    intrinsic: float = 0.0
 
     def __post_init__(self) -> None:
         nodes_of(self.coupling)  # refuses what is not a coupling
@@ -116,6 +127,9 @@ class System:
                 f"tilt_deg must be in (-90, 90) (units of deg); got {tilt!r}."
             )
         object.__setattr__(self, "tilt_deg", tilt)
+        object.__setattr__(
+            self, "intrinsic", require_real("intrinsic", self.intrinsic, "m0 R^2 sqrt(g/R)")
+        )
 
     @property
     def gravity(self) -> FloatArray:
@@ -158,9 +172,17 @@ def quaternion_from_axis(axis: ArrayLike) -> FloatArray:
     return np.array([w, -n[1] * s, n[0] * s, 0.0])
 
 
-def angular_velocity(L: FloatArray, n: FloatArray, top: Top) -> FloatArray:
-    """omega = L/I1 + (1/I3 - 1/I1)(L.n) n for a symmetric top (space axes)."""
-    return L / top.I1 + (1.0 / top.I3 - 1.0 / top.I1) * float(L @ n) * n
+def angular_velocity(
+    L: FloatArray, n: FloatArray, top: Top, intrinsic: float = 0.0
+) -> FloatArray:
+    """omega = L/I1 + (1/I3 - 1/I1)(L.n) n - (s/I3) n for a symmetric top (space axes).
+
+    ``intrinsic`` is s, m0 R^2 sqrt(g/R) (see :class:`System`); L in m0 R^2 sqrt(g/R), omega
+    in sqrt(g/R).
+    """
+    return (
+        L / top.I1 + ((1.0 / top.I3 - 1.0 / top.I1) * float(L @ n) - intrinsic / top.I3) * n
+    )
 
 
 def initial_state(
@@ -171,6 +193,7 @@ def initial_state(
     axis: ArrayLike = (0.0, 0.0, 1.0),
     spin: float,
     transverse_rate: ArrayLike = (0.0, 0.0, 0.0),
+    intrinsic: float = 0.0,
 ) -> FloatArray:
     """State vector (13,) of a top at ``position`` spinning at ``spin`` about ``axis``.
 
@@ -182,16 +205,21 @@ def initial_state(
     axis : array_like, shape (3,)
         Direction of the symmetry axis (normalised here).
     spin : float
-        Omega_s = omega . n, units of sqrt(g/R) (the paper's spin).
+        Omega_s = omega . n, units of sqrt(g/R) (the paper's spin: the body's rotation).
     transverse_rate : array_like, shape (3,)
         Angular velocity of the axis itself, dn/dt = w_perp x n (its component along n is
         dropped), units of sqrt(g/R).
+    intrinsic : float
+        Intrinsic angular momentum s along the moment, m0 R^2 sqrt(g/R) (the system's
+        :attr:`System.intrinsic`): L = (I3 Omega_s + s) n + I1 w_perp. Default 0.
     """
     q = quaternion_from_axis(axis)
     n = axis_of(q)
     w_perp = require_finite_array("transverse_rate", transverse_rate)
     w_perp = w_perp - float(w_perp @ n) * n
-    L = top.I3 * require_real("spin", spin, "sqrt(g/R)") * n + top.I1 * w_perp
+    ell = top.I3 * require_real("spin", spin, "sqrt(g/R)")
+    s = require_real("intrinsic", intrinsic, "m0 R^2 sqrt(g/R)")
+    L = (ell + s) * n + top.I1 * w_perp
     y = np.empty(STATE_SIZE)
     y[R_SLICE] = require_finite_array("position", position, "R")
     y[V_SLICE] = require_finite_array("velocity", velocity, "sqrt(gR)")
@@ -225,6 +253,7 @@ def model_params(system: System) -> FloatArray:
             d.tilt,
             d.spin,
             d.spin_exponent,
+            system.intrinsic,
         ]
     )
 
@@ -325,9 +354,11 @@ class FlightLimits:
       ``up`` = +1 for a top hovering with its axis up, as in the paper, -1 for one hovering
       upside down above a base whose field points up);
     - escaped: the centre left the cylinder rho < ``escape_radius``, z < ``ceiling``;
-    - spun_down: the spin |Omega_3| = |L . n| / I3 dropped below ``min_spin`` (units of
-      sqrt(g/R); the lower edge of the spin window for an undriven, damped flight; 0, the
-      default, never ends a flight). ``I3`` (m0 R^2) is the top's, needed only with it.
+    - spun_down: the body's spin |Omega_3| = |L . n - s| / I3 dropped below ``min_spin``
+      (units of sqrt(g/R); the lower edge of the spin window for an undriven, damped flight;
+      0, the default, never ends a flight). ``I3`` (m0 R^2) is the top's and ``intrinsic``
+      (s, m0 R^2 sqrt(g/R)) the system's :attr:`System.intrinsic`, needed only with it
+      (:meth:`for_system` sets both).
 
     Checked in this order: a top that flips and then falls is reported as flipped; one that
     leaves the window and then falls, as spun_down.
@@ -340,6 +371,7 @@ class FlightLimits:
     up: float = 1.0
     min_spin: float = 0.0
     I3: float = 1.0
+    intrinsic: float = 0.0
 
     def __post_init__(self) -> None:
         if self.up not in (1.0, -1.0):
@@ -349,6 +381,9 @@ class FlightLimits:
         )
         if not (math.isfinite(self.I3) and self.I3 > 0):
             raise InvalidParameterError(f"I3 must be > 0 (units of m0 R^2); got {self.I3!r}.")
+        object.__setattr__(
+            self, "intrinsic", require_real("intrinsic", self.intrinsic, "m0 R^2 sqrt(g/R)")
+        )
         for name in ("floor", "ceiling", "escape_radius", "flip_cos"):
             object.__setattr__(self, name, require_real(name, getattr(self, name), "R"))
         if not self.floor < self.ceiling:
@@ -365,10 +400,29 @@ class FlightLimits:
         """These limits with ``min_spin`` (sqrt(g/R)) and the top's I3 (ends as spun_down)."""
         return replace(self, min_spin=min_spin, I3=top.I3)
 
+    def for_system(self, system: System, min_spin: float) -> FlightLimits:
+        """These limits with ``min_spin`` (sqrt(g/R)), the top's I3 and the system's s."""
+        return replace(self, min_spin=min_spin, I3=system.top.I3, intrinsic=system.intrinsic)
+
+    def require_matches(self, system: System) -> None:
+        """Refuse limits whose ``intrinsic`` differs from the system's when the spin ends a flight.
+
+        Raises
+        ------
+        InvalidParameterError
+            With ``min_spin > 0`` and ``intrinsic != system.intrinsic`` (m0 R^2 sqrt(g/R)).
+        """
+        if self.min_spin > 0.0 and self.intrinsic != system.intrinsic:
+            raise InvalidParameterError(
+                f"limits.intrinsic must equal the system's intrinsic angular momentum "
+                f"{system.intrinsic!r} (m0 R^2 sqrt(g/R)) when min_spin > 0; got "
+                f"{self.intrinsic!r} (use FlightLimits.for_system)."
+            )
+
     def spin_of(self, y: FloatArray) -> float:
-        """|Omega_3| = |L . n| / I3 of state ``y``, units of sqrt(g/R)."""
+        """|Omega_3| = |L . n - s| / I3 of state ``y`` (the body's spin), units of sqrt(g/R)."""
         n = axis_of(y[Q_SLICE] / np.linalg.norm(y[Q_SLICE]))
-        return abs(float(y[L_SLICE] @ n)) / self.I3
+        return abs(float(y[L_SLICE] @ n) - self.intrinsic) / self.I3
 
     def classify(self, y: FloatArray) -> int:
         """Status code of ``y``: COMPLETED (still flying), FLIPPED, SPUN_DOWN, FELL or ESCAPED."""

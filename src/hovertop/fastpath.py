@@ -7,7 +7,7 @@ integrated differs. The Hamiltonian is split as
 .. math::
     \\mathcal H = \\underbrace{\\tfrac12 m v^2 + T_{rot}(L, n)}_{A:\\ \\text{drift}}
     \\; + \\; \\underbrace{-\\mu\\, n \\cdot H(r) - m\\, g_{vec} \\cdot r}_{B:\\ \\text{kick}},
-    \\qquad T_{rot} = \\frac{L^2 - (L \\cdot n)^2}{2 I_1} + \\frac{(L \\cdot n)^2}{2 I_3}.
+    \\qquad T_{rot} = \\frac{L^2 - (L \\cdot n)^2}{2 I_1} + \\frac{(L \\cdot n - s)^2}{2 I_3}.
 
 Both parts have exact flows:
 
@@ -15,9 +15,10 @@ Both parts have exact flows:
   ``F = mu grad(n.H) + m g_vec`` (Eq. 3) and the torque ``tau = mu n x H`` (Eq. 4) are constant:
   ``v += h F / m``, ``L += h tau``;
 - **drift** (A): ``r += h v`` and the *exact* free rotation of a symmetric top. With L fixed in
-  space, ``R(t) = exp(t [L]x / I1) R0 exp(t (1/I3 - 1/I1) (L.n) [e3]x)``: the quaternion is
-  multiplied on the left by the rotation of angle ``|L| h / I1`` about ``L/|L|`` and on the
-  right by the rotation of angle ``(1/I3 - 1/I1)(L.n) h`` about the body axis e3.
+  space, ``R(t) = exp(t [L]x / I1) R0 exp(t c [e3]x)`` with ``c = (1/I3 - 1/I1)(L.n) - s/I3``
+  (s the intrinsic angular momentum, 0 for the paper's top): the quaternion is multiplied on
+  the left by the rotation of angle ``|L| h / I1`` about ``L/|L|`` and on the right by the
+  rotation of angle ``c h`` about the body axis e3 (:func:`hovertop.model.free_flight`).
 
 A composition of these exact flows is a symplectic (Poisson) map, so the energy error stays
 bounded, O(h^p), over long flights instead of drifting. Both flows also commute with rotations
@@ -307,8 +308,9 @@ def _field_many(loops: FloatArray, points: FloatArray, H: FloatArray, G: FloatAr
 # The model in compiled form: parameters, force/torque, energy, status
 # --------------------------------------------------------------------------------------------
 # params: hovertop.model.PARAMS (mass, moment, I1, I3, g_x, g_y, g_z, translational, tilt,
-# spin, spin_exponent); nodes (N, 3), weights (N,): the coupling (hovertop.coupling); limits =
-# (floor, ceiling, escape_radius, flip_cos, up, min_spin, I3); the status codes are those of
+# spin, spin_exponent, intrinsic); nodes (N, 3), weights (N,): the coupling
+# (hovertop.coupling); limits = (floor, ceiling, escape_radius, flip_cos, up, min_spin, I3,
+# intrinsic); the status codes are those of
 # hovertop.dynamics (0 completed .. 4 spun down). The equations are hovertop.model's, compiled
 # in hovertop.compiled_model; this module adds the field of the loops and the integrator.
 
@@ -319,6 +321,7 @@ _model_force_torque = cm.force_torque
 _model_energy = cm.energy
 _model_jz = cm.jz
 _model_damping_flow = cm.damping_flow
+_model_free_flight = cm.free_flight
 
 
 @_jit(cache=True, inline="always")
@@ -397,7 +400,7 @@ def _classify(limits: FloatArray, y: FloatArray) -> int:
     if limits[5] > 0.0:
         nx = 2.0 * (y[7] * y[9] + y[6] * y[8]) / qn2
         ny = 2.0 * (y[8] * y[9] - y[6] * y[7]) / qn2
-        if abs(y[10] * nx + y[11] * ny + y[12] * n_z) / limits[6] < limits[5]:
+        if abs(y[10] * nx + y[11] * ny + y[12] * n_z - limits[7]) / limits[6] < limits[5]:
             return _SPUN_DOWN
     if y[2] < limits[0]:
         return _FELL
@@ -422,35 +425,8 @@ def _kick(params: FloatArray, y: FloatArray, ft: FloatArray, h: float) -> None:
 
 @_jit(cache=True, inline="always")
 def _drift(params: FloatArray, y: FloatArray, h: float) -> None:
-    """Exact free flight for a time h: r += h v; q <- q_L(h) q q_3(h) (free symmetric top)."""
-    I1, I3 = params[2], params[3]
-    y[0] += h * y[3]
-    y[1] += h * y[4]
-    y[2] += h * y[5]
-    Lx, Ly, Lz = y[10], y[11], y[12]
-    nx, ny, nz = _axis(y)
-    L_n = Lx * nx + Ly * ny + Lz * nz
-    # right factor: rotation about the body axis e3 by (1/I3 - 1/I1) (L.n) h
-    half_phi = 0.5 * (1.0 / I3 - 1.0 / I1) * L_n * h
-    cb = math.cos(half_phi)
-    sb = math.sin(half_phi)
-    w, qx, qy, qz = y[6], y[7], y[8], y[9]
-    # q (x) (cb, 0, 0, sb)
-    w1 = w * cb - qz * sb
-    x1 = qx * cb + qy * sb
-    y1 = qy * cb - qx * sb
-    z1 = qz * cb + w * sb
-    # left factor: rotation about L by |L| h / I1
-    L_norm = math.sqrt(Lx * Lx + Ly * Ly + Lz * Lz)
-    half_theta = 0.5 * L_norm * h / I1
-    ca = math.cos(half_theta)
-    k = math.sin(half_theta) / L_norm if L_norm > 0.0 else 0.0
-    ax, ay, az = k * Lx, k * Ly, k * Lz
-    # (ca, a) (x) (w1, v1) = (ca w1 - a.v1, ca v1 + w1 a + a x v1)
-    y[6] = ca * w1 - (ax * x1 + ay * y1 + az * z1)
-    y[7] = ca * x1 + w1 * ax + (ay * z1 - az * y1)
-    y[8] = ca * y1 + w1 * ay + (az * x1 - ax * z1)
-    y[9] = ca * z1 + w1 * az + (ax * y1 - ay * x1)
+    """Exact free flight for a time h (:func:`hovertop.model.free_flight`, with intrinsic s)."""
+    _model_free_flight(params, y, h)
 
 
 @_jit(cache=True)
@@ -1129,6 +1105,7 @@ def _setup(
         raise InvalidParameterError(
             f"limits must be a hovertop.dynamics.FlightLimits; got {limits!r}."
         )
+    limits.require_matches(system)
     loops = loop_table(system.source)
     params = _params(system)
     t_end_ = require_positive("t_end", t_end, "sqrt(R/g)")
@@ -1147,6 +1124,7 @@ def _setup(
             limits.up,
             limits.min_spin,
             limits.I3,
+            limits.intrinsic,
         ]
     )
     nodes, weights = nodes_of(system.coupling)

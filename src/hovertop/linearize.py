@@ -280,7 +280,8 @@ class _Linearisation:
 
     ``moment`` and ``gravity`` (base axes, units of g) are shared, and so are the coupling's
     body-frame ``nodes`` (N, 3) and ``weights`` (N,) (default: the point dipole) and the
-    friction ``damping`` (translational, tilt, spin, spin_exponent; paper units, default none).
+    friction ``damping`` (translational, tilt, spin, spin_exponent; paper units, default none)
+    and the intrinsic angular momentum ``intrinsic`` (s, m0 R^2 sqrt(g/R), default 0).
     """
 
     source: object
@@ -294,6 +295,7 @@ class _Linearisation:
     nodes: FloatArray = field(default_factory=lambda: np.zeros((1, 3)))
     weights: FloatArray = field(default_factory=lambda: np.ones(1))
     damping: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, 0.0, 1.5]))
+    intrinsic: float = 0.0
 
     @classmethod
     def of(cls, system: System, eq: FullEquilibrium) -> _Linearisation:
@@ -312,10 +314,11 @@ class _Linearisation:
             nodes,
             weights,
             np.array([d.translational, d.tilt, d.spin, d.spin_exponent]),
+            system.intrinsic,
         )
 
     def params(self, p: int) -> FloatArray:
-        """:mod:`hovertop.model` params, one row per state: shape (k * p, 11)."""
+        """:mod:`hovertop.model` params, one row per state: shape (k * p, 12)."""
         k = self.mass.shape[0]
         rows = np.empty((k, N_PARAMS))
         rows[:, 0] = self.mass
@@ -324,6 +327,7 @@ class _Linearisation:
         rows[:, 3] = self.I3
         rows[:, 4:7] = self.gravity
         rows[:, 7:11] = self.damping
+        rows[:, 11] = self.intrinsic
         return np.repeat(rows, p, axis=0)
 
 
@@ -331,7 +335,8 @@ def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
     """dq/dt for reduced coordinates q, shape (k, p, 10), about the k equilibria of ``lin``.
 
     The equations are :func:`hovertop.model.physical_derivative` (force, torque, friction;
-    compiled). The spin ell = L . n is held at I3 Omega_s: the torque along n (the spin-down
+    compiled). The spin ell = L . n is held at I3 Omega_s + s (``spin`` is the body's
+    Omega_s, s the intrinsic angular momentum, see :mod:`hovertop.intrinsic`): the torque along n (the spin-down
     friction, and the finite magnet's quadrature remainder) changes ell only, a slow drift of
     the spin that the quasi-static linearisation leaves out, so it is removed here
     (dL/dt - (dL/dt . n) n drives alpha and beta).
@@ -340,7 +345,7 @@ def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
     n0 = lin.axis[:, None, :]
     e1_, e2_ = _basis(lin.axis)
     e1, e2 = e1_[:, None, :], e2_[:, None, :]
-    ell = (lin.I3 * spin)[:, None, None]
+    ell = (lin.I3 * spin + lin.intrinsic)[:, None, None]
     r = lin.position[:, None, :] + q[..., 0:3]
     v = q[..., 3:6]
     raw = n0 + q[..., 6:7] * e1 + q[..., 7:8] * e2
@@ -508,7 +513,8 @@ def coupled_equilibrium(system: System, guess: FullEquilibrium | None = None) ->
     ``scipy.optimize.root`` (hybr) to a residual <= 1e-11 max(1, m).
     """
     start = guess if guess is not None else full_equilibrium(system)
-    lin = _Linearisation.of(system, start)
+    # statics: no angular momentum at all (L = 0), so the intrinsic s is left out here
+    lin = replace(_Linearisation.of(system, start), intrinsic=0.0)
     e1, e2 = (e[0] for e in _basis(start.axis))
 
     def residual(u: FloatArray) -> FloatArray:
@@ -568,8 +574,14 @@ def numerical_spin_windows(
     n_scan: int = 121,
     rtol: float = 1e-10,
     equilibrium: FullEquilibrium | None = None,
+    sense: int = 1,
 ) -> tuple[Window, ...]:
     """Stable spin intervals from the eigenvalues of the numerical Jacobian.
+
+    ``sense`` = +1 (default) scans Omega_s > 0, rotation along the moment; -1 scans
+    Omega_s < 0 and reports the intervals of |Omega_s|. The two differ only when the system
+    has intrinsic angular momentum (:attr:`hovertop.dynamics.System.intrinsic`): the edges
+    move by -s/I3 and +s/I3 (:mod:`hovertop.intrinsic`).
 
     Limitation: the stability test compares real parts with the largest eigenvalue, which for
     tops with I1 << I3 is the fast precession (~ I3 Omega_s / I1); below I1/I3 ~ 1e-3 the
@@ -586,10 +598,13 @@ def numerical_spin_windows(
     top_spin = require_positive("spin_max", spin_max, "sqrt(g/R)")
     if n_scan < 3:
         raise InvalidParameterError(f"n_scan must be >= 3; got {n_scan!r}.")
+    if sense not in (1, -1):
+        raise InvalidParameterError(f"sense must be +1 or -1; got {sense!r}.")
     eq = equilibrium if equilibrium is not None else full_equilibrium(system)
+    sign = float(sense)
 
     def stable_at(s: float) -> bool:
-        return linear_modes(system, s, eq).stable
+        return linear_modes(system, s if sense == 1 else sign * s, eq).stable
 
     spins = np.linspace(top_spin / n_scan, top_spin, n_scan)
     flags = [stable_at(s) for s in spins]

@@ -24,6 +24,8 @@ index  content
 8      tilt drag / I1, rate (omega0)
 9      k of the spin-down torque k |Omega_3|^p (m0 g R / omega0^p)
 10     p, the exponent of the spin-down law
+11     s, the intrinsic (electronic) angular momentum along the moment (m0 R^2 sqrt(g/R),
+       signed; 0 for the paper's top; see below and :mod:`hovertop.intrinsic`)
 ====== ====================================================================================
 
 The coupling of the top to the field (:mod:`hovertop.coupling`) is a set of ``nodes`` in the
@@ -42,11 +44,25 @@ Equations (in the variables r, v, n, L):
     - k |\\Omega_3|^p \\operatorname{sign}(\\Omega_3)\\, n,
 
 with ``F_mag = mu sum_q w_q grad(n . H)(r_q)`` (Eq. 3), ``tau_mag = mu sum_q w_q [n x H(r_q) +
-(r_q - r) x grad(n . H)(r_q)]`` (Eq. 4 and the lever arm), ``omega = L/I1 + (1/I3 - 1/I1)
-(L . n) n`` (Eq. 5 for a symmetric top), ``L_perp = L - (L . n) n`` (so the tilt torque is
-``-I1 beta omega_perp``) and ``Omega_3 = L . n / I3``. Energy
-``E = m v^2/2 + T_rot - mu sum_q w_q n . H(r_q) - m g_vec . r``; friction dissipates
+(r_q - r) x grad(n . H)(r_q)]`` (Eq. 4 and the lever arm), ``omega = L_perp/I1 + Omega_3 n``
+(Eq. 5 for a symmetric top), ``L_perp = L - (L . n) n`` (so the tilt torque is
+``-I1 beta omega_perp``) and the mechanical spin ``Omega_3 = (L . n - s) / I3``. Energy
+``E = m v^2/2 + T_rot - mu sum_q w_q n . H(r_q) - m g_vec . r`` with
+``T_rot = |L_perp|^2/(2 I1) + (L . n - s)^2/(2 I3)``; friction dissipates
 ``dE/dt = -m c_t v^2 - I1 beta omega_perp^2 - k |Omega_3|^(p+1)`` (<= 0).
+
+Intrinsic angular momentum (GST Sec. 4, issue 12). L is the *total* angular momentum: the
+body's, ``I1 omega_perp + I3 Omega_3 n``, plus ``s n`` carried by the electrons of the rigidly
+magnetised top (s = mu/gamma, paper units m0 R^2 sqrt(g/R), signed along the moment). The
+top is then a gyrostat: the Hamiltonian is ``T_rot`` above, ``omega = dT_rot/dL``, and
+``dL/dt = tau`` unchanged (the force and torque do not involve L), so ``ell = L . n`` is
+still conserved by the torque-free part and the linear theory holds with ``I3 Omega_s -> ell =
+I3 Omega_s + s`` (:mod:`hovertop.intrinsic`). The free rotor (:func:`free_flight`) keeps n's
+precession about L at the rate ``|L|/I1``; the body turns about n relative to it at
+:func:`axial_rate`, which gains ``-s/I3``. Friction acts on the mechanical rotation
+(``omega_perp`` and ``Omega_3``). s enters only through :func:`axial_rate`, :func:`energy`,
+:func:`mechanical_spin` and the friction terms that call it, so ``s = 0`` gives the paper's
+equations bit for bit.
 """
 
 from __future__ import annotations
@@ -60,6 +76,7 @@ if TYPE_CHECKING:
 __all__ = [
     "PARAMS",
     "angular_velocity",
+    "axial_rate",
     "axis",
     "coupling_points",
     "damping_flow",
@@ -67,8 +84,10 @@ __all__ = [
     "dissipation",
     "energy",
     "force_torque",
+    "free_flight",
     "friction",
     "jz",
+    "mechanical_spin",
     "node_lever",
     "physical_derivative",
     "spin_decay",
@@ -87,6 +106,7 @@ PARAMS = (
     "tilt",
     "spin",
     "spin_exponent",
+    "intrinsic",
 )
 #: Number of entries of ``params``.
 N_PARAMS = len(PARAMS)
@@ -179,13 +199,34 @@ def force_torque(
     ft[5] = mu * t2
 
 
+def axial_rate(params: FloatArray, L_n: float) -> float:
+    """c = (1/I3 - 1/I1) L_n - s/I3, sqrt(g/R): omega = L/I1 + c n (L_n = L . n, m0 R^2 sqrt(g/R)).
+
+    With ``L_perp = L - L_n n`` this is ``omega = L_perp/I1 + Omega_3 n`` and
+    ``Omega_3 = (L_n - s)/I3``; ``c`` is also the rate at which the free body turns about its
+    axis relative to the frame precessing about L at ``|L|/I1`` (:func:`free_flight`). The
+    intrinsic angular momentum s (params[11]) adds ``-s/I3``.
+    """
+    I1 = params[2]
+    I3 = params[3]
+    return (1.0 / I3 - 1.0 / I1) * L_n - params[11] / I3
+
+
+def mechanical_spin(params: FloatArray, L_n: float) -> float:
+    """Omega_3 = (L . n - s)/I3, sqrt(g/R): the body's own spin (the intrinsic s removed)."""
+    return (L_n - params[11]) / params[3]
+
+
 def angular_velocity(
     params: FloatArray, Lx: float, Ly: float, Lz: float, nx: float, ny: float, nz: float
 ) -> tuple[float, float, float]:
-    """omega = L/I1 + (1/I3 - 1/I1)(L . n) n, the symmetric top's Euler equations in space axes."""
+    """omega = L/I1 + (1/I3 - 1/I1)(L . n) n - (s/I3) n = L_perp/I1 + (L . n - s)/I3 n.
+
+    The symmetric top's Euler equations in space axes (with the intrinsic angular momentum s
+    carried along n, see :func:`axial_rate`).
+    """
     I1 = params[2]
-    I3 = params[3]
-    c = (1.0 / I3 - 1.0 / I1) * (Lx * nx + Ly * ny + Lz * nz)
+    c = axial_rate(params, Lx * nx + Ly * ny + Lz * nz)
     return (Lx / I1 + c * nx, Ly / I1 + c * ny, Lz / I1 + c * nz)
 
 
@@ -205,7 +246,8 @@ def friction(
     """Friction force -m c_t v into out[0:3] and torque into out[3:6] (see :mod:`hovertop.damping`).
 
     The torque is ``-I1 beta omega_perp - k |Omega_3|^p sign(Omega_3) n`` with
-    ``I1 omega_perp = L_perp = L - (L . n) n`` and ``Omega_3 = L . n / I3``.
+    ``I1 omega_perp = L_perp = L - (L . n) n`` and ``Omega_3 = (L . n - s) / I3``
+    (:func:`mechanical_spin`).
     """
     mass = params[0]
     c = params[7]
@@ -215,7 +257,7 @@ def friction(
     out[1] = -mass * c * vy
     out[2] = -mass * c * vz
     L3 = Lx * nx + Ly * ny + Lz * nz
-    spin = L3 / params[3]
+    spin = mechanical_spin(params, L3)
     s = 0.0
     if k != 0.0 and spin != 0.0:
         s = k * abs(spin) ** params[10]
@@ -229,7 +271,7 @@ def friction(
 def dissipation(params: FloatArray, y: FloatArray) -> float:
     """dE/dt from friction at state y (13,): -m c_t v^2 - I1 beta omega_perp^2 - k |Omega_3|^(p+1).
 
-    Units of m0 g R / sqrt(R/g); <= 0.
+    Omega_3 = (L . n - s)/I3 (:func:`mechanical_spin`). Units of m0 g R / sqrt(R/g); <= 0.
     """
     p = params
     qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
@@ -238,7 +280,7 @@ def dissipation(params: FloatArray, y: FloatArray) -> float:
     L3 = Lx * nx + Ly * ny + Lz * nz
     L_perp2 = Lx * Lx + Ly * Ly + Lz * Lz - L3 * L3
     v2 = y[3] ** 2 + y[4] ** 2 + y[5] ** 2
-    spin = abs(L3 / p[3])
+    spin = abs(mechanical_spin(p, L3))
     return -(p[0] * p[7] * v2 + p[8] * L_perp2 / p[2] + p[9] * spin ** (p[10] + 1.0))
 
 
@@ -322,6 +364,7 @@ def derivative(
 def energy(params: FloatArray, weights: FloatArray, y: FloatArray, H: FloatArray) -> float:
     """Total energy m v^2/2 + T_rot - mu sum_q w_q n . H(r_q) - m g_vec . r, units of m0 g R.
 
+    ``T_rot = |L_perp|^2/(2 I1) + (L . n - s)^2/(2 I3)`` (the gyrostat's, s = params[11]).
     H (N, 3) at the :func:`coupling_points`; the quaternion is normalised first.
     """
     p = params
@@ -330,7 +373,8 @@ def energy(params: FloatArray, weights: FloatArray, y: FloatArray, H: FloatArray
     nx, ny, nz = axis(y[6] / qn, y[7] / qn, y[8] / qn, y[9] / qn)
     L_n = y[10] * nx + y[11] * ny + y[12] * nz
     L2 = y[10] ** 2 + y[11] ** 2 + y[12] ** 2
-    rotational = 0.5 * (L2 - L_n * L_n) / I1 + 0.5 * L_n * L_n / I3
+    L_m = L_n - p[11]  # I3 Omega_3: the body's share of L . n
+    rotational = 0.5 * (L2 - L_n * L_n) / I1 + 0.5 * L_m * L_m / I3
     nH = 0.0
     for q in range(weights.shape[0]):
         nH += weights[q] * (nx * H[q, 0] + ny * H[q, 1] + nz * H[q, 2])
@@ -366,7 +410,8 @@ def spin_decay(L3: float, k: float, p: float, I3: float, h: float) -> float:
 def damping_flow(params: FloatArray, y: FloatArray, h: float) -> None:
     """Exact flow of the friction terms alone for a time h (r and the orientation fixed), in place.
 
-    v -> v exp(-c_t h); L_perp -> L_perp exp(-beta h); L3 = L . n by :func:`spin_decay`.
+    v -> v exp(-c_t h); L_perp -> L_perp exp(-beta h); the body's share L3 - s of L3 = L . n
+    by :func:`spin_decay` (the intrinsic s is untouched by friction).
     """
     c = params[7]
     beta = params[8]
@@ -385,7 +430,49 @@ def damping_flow(params: FloatArray, y: FloatArray, h: float) -> None:
     if beta != 0.0:
         e = math.exp(-beta * h)
         px, py, pz = px * e, py * e, pz * e
-    L3 = spin_decay(L3, k, params[10], params[3], h)
+    L3 = spin_decay(L3 - params[11], k, params[10], params[3], h) + params[11]
     y[10] = L3 * nx + px
     y[11] = L3 * ny + py
     y[12] = L3 * nz + pz
+
+
+def free_flight(params: FloatArray, y: FloatArray, h: float) -> None:
+    """Exact free flight for a time h, in place: r += h v; q <- q_L(h) q q_3(h).
+
+    The torque-free symmetric top (gyrostat): L is fixed in space and
+    ``R(t) = exp(t [L]x / I1) R0 exp(t c [e3]x)`` with ``c`` = :func:`axial_rate` (L . n is
+    constant): the quaternion is multiplied on the left by the rotation of angle ``|L| h / I1``
+    about ``L/|L|`` (n precesses about L, whatever s) and on the right by the rotation of
+    angle ``c h`` about the body axis e3 (the intrinsic s adds ``-s h / I3``). Proof: with
+    ``omega = L/I1 + c n`` the first factor turns every body vector at ``L/I1`` and the
+    second at ``c`` about n, and n itself is fixed by the second. The quaternion y[6:10] is
+    taken as unit.
+    """
+    I1 = params[2]
+    y[0] += h * y[3]
+    y[1] += h * y[4]
+    y[2] += h * y[5]
+    Lx, Ly, Lz = y[10], y[11], y[12]
+    nx, ny, nz = axis(y[6], y[7], y[8], y[9])
+    L_n = Lx * nx + Ly * ny + Lz * nz
+    # right factor: rotation about the body axis e3 by c h
+    half_phi = 0.5 * axial_rate(params, L_n) * h
+    cb = math.cos(half_phi)
+    sb = math.sin(half_phi)
+    w, qx, qy, qz = y[6], y[7], y[8], y[9]
+    # q (x) (cb, 0, 0, sb)
+    w1 = w * cb - qz * sb
+    x1 = qx * cb + qy * sb
+    y1 = qy * cb - qx * sb
+    z1 = qz * cb + w * sb
+    # left factor: rotation about L by |L| h / I1
+    L_norm = math.sqrt(Lx * Lx + Ly * Ly + Lz * Lz)
+    half_theta = 0.5 * L_norm * h / I1
+    ca = math.cos(half_theta)
+    k = math.sin(half_theta) / L_norm if L_norm > 0.0 else 0.0
+    ax, ay, az = k * Lx, k * Ly, k * Lz
+    # (ca, a) (x) (w1, v1) = (ca w1 - a.v1, ca v1 + w1 a + a x v1)
+    y[6] = ca * w1 - (ax * x1 + ay * y1 + az * z1)
+    y[7] = ca * x1 + w1 * ax + (ay * z1 - az * y1)
+    y[8] = ca * y1 + w1 * ay + (az * x1 - ax * z1)
+    y[9] = ca * z1 + w1 * az + (ax * y1 - ay * x1)

@@ -189,9 +189,13 @@ class Trajectory:
         return np.degrees(np.arccos(np.clip(self.axis[:, 2], -1.0, 1.0)))
 
 
-def spin_of(trajectory: Trajectory, top: Top) -> FloatArray:
-    """Spin Omega_3 = L . n / I3 at each sample, (k,), units of sqrt(g/R)."""
-    return np.einsum("ki,ki->k", trajectory.y[:, 10:13], trajectory.axis) / top.I3
+def spin_of(trajectory: Trajectory, top: Top, intrinsic: float = 0.0) -> FloatArray:
+    """The body's spin Omega_3 = (L . n - s) / I3 at each sample, (k,), units of sqrt(g/R).
+
+    ``intrinsic`` is the system's s (:attr:`hovertop.dynamics.System.intrinsic`),
+    m0 R^2 sqrt(g/R); default 0.
+    """
+    return (np.einsum("ki,ki->k", trajectory.y[:, 10:13], trajectory.axis) - intrinsic) / top.I3
 
 
 _KINDS = (FLIPPED, SPUN_DOWN, FELL, ESCAPED)  # the order of FlightLimits.classify
@@ -289,6 +293,7 @@ def simulate(
     if limits is None:  # upright is the sense the top starts in (down above an upward field)
         n_z0 = axis_of(y_start[6:10] / np.linalg.norm(y_start[6:10]))[2]
         limits = FlightLimits(up=1.0 if n_z0 >= 0 else -1.0)
+    limits.require_matches(system)
     lim = limits
     n_samples = T / sample_dt
     if n_samples > MAX_SAMPLES:
