@@ -298,6 +298,11 @@ def _cmd_window(args: argparse.Namespace) -> int:
             raise InvalidParameterError(
                 "the SI local-field mode needs all of its flags; missing " + ", ".join(missing)
             )
+        if args.intrinsic_s is not None:
+            raise InvalidParameterError(
+                "--intrinsic-s (paper units) belongs to the loop mode; the SI local-field mode "
+                f"takes --intrinsic (s = mu/gamma); got --intrinsic-s {args.intrinsic_s:g}."
+            )
         return _window_si(args)
     if args.intrinsic or args.gyromagnetic_ratio is not None:
         flag = "--intrinsic" if args.intrinsic else "--gyromagnetic-ratio"
@@ -414,10 +419,17 @@ def _window_loop(args: argparse.Namespace) -> int:
     field = loop.axial_field(height)
     windows = spin_windows(top, field)
     pairs = [[w.lower, _finite_or_none(w.upper)] for w in windows]
+    intrinsic = _intrinsic_loop(args.intrinsic_s, top, field)
     spin = args.spin
-    if spin is None and windows and math.isfinite(windows[0].upper):
+    if spin is None and intrinsic is not None:  # the centre of the first Omega_s > 0 window
+        first = intrinsic["windows_positive_spin"][:1]
+        if first and first[0][1] is not None:
+            spin = 0.5 * (first[0][0] + first[0][1])
+    elif spin is None and windows and math.isfinite(windows[0].upper):
         spin = 0.5 * (windows[0].lower + windows[0].upper)
-    modes = mode_frequencies(top, field, spin) if spin is not None else None
+    # Eq. 16 in ell = I3 Omega_s + s: the modes of the body's spin Omega_s are those at ell/I3
+    s_over_I3 = 0.0 if intrinsic is None else intrinsic["intrinsic_s"] / top.I3
+    modes = mode_frequencies(top, field, spin + s_over_I3) if spin is not None else None
     if args.json:
         # legacy keys first (kept), then the unit-suffixed names of the naming rule
         doc: dict[str, Any] = {
@@ -444,9 +456,11 @@ def _window_loop(args: argparse.Namespace) -> int:
             doc["mode_frequencies_sqrt_g_over_R"] = real
             doc["mode_growth_rates_sqrt_g_over_R"] = [abs(x) for x in imag_parts]
             # issue 8: signed real parts with friction (positive = growing), same order
-            doc["mode_growth_rates"] = _growth_rates(top, field, spin, args, 1.0)
+            doc["mode_growth_rates"] = _growth_rates(top, field, spin + s_over_I3, args, 1.0)
             doc["drag_translational"] = args.drag_translational
             doc["drag_tilt"] = args.drag_tilt
+        if intrinsic is not None:
+            doc |= intrinsic
         print(json.dumps(doc, indent=2))
         return 0
     print(f"Current-loop base, top hovering at h = {height:g} R (units: g = R = 1)")
@@ -465,14 +479,64 @@ def _window_loop(args: argparse.Namespace) -> int:
             imag = f"  (growth rate {abs(f.imag):.4g})" if f.imag else ""
             print(f"    omega = {f.real:+.6g} sqrt(g/R)  {label}{imag}")
         if args.drag_translational or args.drag_tilt:
-            rates = _growth_rates(top, field, spin, args, 1.0)
+            rates = _growth_rates(top, field, spin + s_over_I3, args, 1.0)
             print(
                 f"  with drag c_t/m = {args.drag_translational:g}, tilt {args.drag_tilt:g} "
                 "sqrt(g/R): Re lambda per mode (sqrt(g/R), positive = growing):"
             )
             for label, rate in zip(modes.labels, rates, strict=True):
                 print(f"    {rate:+.4g}  {label}")
+    if intrinsic is not None:
+        _print_intrinsic_loop(intrinsic)
     return 0
+
+
+def _intrinsic_loop(s: float | None, top: Any, field: Any) -> dict[str, Any] | None:
+    """--intrinsic-s in the loop mode: windows of both senses (paper units), or None."""
+    if s is None:
+        return None
+    from hovertop.intrinsic import spin_windows_with_intrinsic
+
+    result = spin_windows_with_intrinsic(top, field, s)
+
+    def pairs(windows: Any) -> list[list[float | None]]:
+        return [[w.lower, _finite_or_none(w.upper)] for w in windows]
+
+    return {
+        "intrinsic_s": result.s,
+        "intrinsic_s_unit": "m0 R^2 sqrt(g/R)",
+        "windows_positive_spin": pairs(result.positive),
+        "windows_negative_spin": pairs(result.negative),
+        "windows_positive_spin_sqrt_g_over_R": pairs(result.positive),
+        "windows_negative_spin_sqrt_g_over_R": pairs(result.negative),
+        "ell_windows_m0_R2_sqrt_g_over_R": pairs(result.ell_windows),
+        "edge_shift_sqrt_g_over_R": result.edge_shift,
+        "relative_asymmetry": _finite_or_none(result.relative_asymmetry),
+        "levitates_on_intrinsic_alone": result.alone_stable,
+    }
+
+
+def _print_intrinsic_loop(doc: dict[str, Any]) -> None:
+    print(
+        f"  intrinsic angular momentum s = {doc['intrinsic_s']:.6g} m0 R^2 sqrt(g/R) along the "
+        "moment (Eq. 16 in ell = I3 Omega_s + s; mode frequencies above at this s)"
+    )
+    for key, sense in (
+        ("windows_positive_spin", "Omega_s > 0 (along the moment)"),
+        ("windows_negative_spin", "Omega_s < 0 (against it), |Omega_s|"),
+    ):
+        if not doc[key]:
+            print(f"  {sense}: no spin is stable.")
+        for lo, hi in doc[key]:
+            hi_f = math.inf if hi is None else hi
+            print(f"  {sense}: {_format(lo, 10)} to {_format(hi_f, 10)} sqrt(g/R)")
+    rel = doc["relative_asymmetry"]
+    print(
+        f"  left-right asymmetry: each edge moves by {doc['edge_shift_sqrt_g_over_R']:+.6g} "
+        f"sqrt(g/R) (Omega_s > 0) and the opposite (Omega_s < 0); relative "
+        f"{'n/a' if rel is None else format(rel, '.3g')}; Omega_s = 0 (s alone) "
+        f"{'is' if doc['levitates_on_intrinsic_alone'] else 'is not'} stable."
+    )
 
 
 def _window_si(args: argparse.Namespace) -> int:
@@ -828,7 +892,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _require_rigid_body(args)
     loop, height, top = _loop_hover(args)
     damping, air_doc = _simulate_air(args, top)  # --air (hovertop.air); None without friction
-    system = System(loop, top, tilt, damping=damping if damping is not None else NO_DAMPING)
+    intrinsic_s = args.intrinsic_s  # paper units m0 R^2 sqrt(g/R); 0: the paper's top
+    system = System(
+        loop,
+        top,
+        tilt,
+        damping=damping if damping is not None else NO_DAMPING,
+        intrinsic=intrinsic_s,
+    )
+    # the linear theory's spin: ell / I3 = Omega_s + s/I3 (Eq. 16 in I3 Omega_s + s)
+    ell_spin = spin + intrinsic_s / top.I3
     if air_doc is not None:
         air_doc["applied"] = True
     note = ""
@@ -876,15 +949,20 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         velocity=[perturb["dvx"], perturb["dvy"], perturb["dvz"]],
         axis=axis,
         spin=spin,
+        intrinsic=intrinsic_s,
     )
     limits = FlightLimits(up=1.0 if eq.axis[2] >= 0 else -1.0)  # upright = the hover's sense
     if system.damping.spin > 0.0:  # an undriven flight ends when the spin leaves the window
-        edge = next(
-            (w.lower for w in spin_windows(top, loop.axial_field(height)) if abs(spin) in w),
-            None,
-        )
+        if intrinsic_s == 0.0:
+            sense_windows = spin_windows(top, loop.axial_field(height))
+        else:  # the windows of this sense of rotation, |Omega_s| (hovertop.intrinsic)
+            from hovertop.intrinsic import spin_windows_with_intrinsic
+
+            both = spin_windows_with_intrinsic(top, loop.axial_field(height), intrinsic_s)
+            sense_windows = both.positive if spin >= 0.0 else both.negative
+        edge = next((w.lower for w in sense_windows if abs(spin) in w), None)
         if edge is not None and edge > 0.0:
-            limits = limits.for_top(top, edge)
+            limits = limits.for_system(system, edge)
             if air_doc is not None:
                 air_doc["spun_down_below"] = edge
     progress = _progress_bar("simulate")  # stderr, also with --json
@@ -902,7 +980,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         print(file=sys.stderr)  # end the bar's line when the flight ended early
     linear = linear_modes(system, spin, eq)
     lam, vec = np.linalg.eig(jacobian(system, spin, eq))
-    quartic = mode_frequencies(top, loop.axial_field(height), spin)
+    quartic = mode_frequencies(top, loop.axial_field(height), ell_spin)
     reference = [
         (float(f.real), lab)
         for f, lab in zip(quartic.frequencies, quartic.labels, strict=True)
@@ -979,6 +1057,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         "fft_resolution": float(resolution) if math.isfinite(resolution) else None,
         "method": args.method,
         "spin": spin,
+        "intrinsic_s": intrinsic_s,
         "height": height,
         "tilt_deg": tilt,
         "equilibrium": [float(v) for v in eq.position],
@@ -1019,6 +1098,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     if note:
         print(f"  note: {note}")
+    if intrinsic_s:
+        print(
+            f"  intrinsic angular momentum s = {intrinsic_s:g} m0 R^2 sqrt(g/R): "
+            f"L . n = I3 Omega_s + s = {top.I3 * spin + intrinsic_s:.6g}"
+        )
     if air_doc is not None:
         d = air_doc["damping"]
         print(
@@ -2104,6 +2188,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --intrinsic: gamma, rad/(s T), signed (default: the electron spin's "
         "g_e mu_B/hbar, CODATA via scipy.constants, negative)",
     )
+    w.add_argument(
+        "--intrinsic-s",
+        dest="intrinsic_s",
+        type=_number("m0 R^2 sqrt(g/R)", -1e6, 1e6),
+        help="loop mode: intrinsic angular momentum s along the moment, in the paper's units "
+        "m0 R^2 sqrt(g/R), signed; adds windows_positive_spin and windows_negative_spin "
+        "(sqrt(g/R), |Omega_s| for each sense) and gives the modes at ell = I3 Omega_s + s",
+    )
     _add_drag_flags(w)
     w.add_argument("--json", action="store_true", help="print JSON instead of text")
     w.set_defaults(func=_cmd_window)
@@ -2124,6 +2216,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--spin", type=_SPIN, required=True, help="spin Omega_s, sqrt(g/R)")
     sim.add_argument(
         "--tilt-deg", type=_number("deg", -90.0, 90.0), default=0.0, help="base tilt, degrees"
+    )
+    sim.add_argument(
+        "--intrinsic-s",
+        dest="intrinsic_s",
+        type=_number("m0 R^2 sqrt(g/R)", -1e6, 1e6),
+        default=0.0,
+        help="intrinsic (electronic) angular momentum s of the magnet along the moment, in the "
+        "paper's units m0 R^2 sqrt(g/R), signed (negative for electron spin); the flight's "
+        "L . n = I3 Omega_s + s with --spin the body's Omega_s; default 0 (the paper's top)",
     )
     sim.add_argument(
         "--perturb",
