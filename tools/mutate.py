@@ -247,6 +247,20 @@ MUTATIONS: tuple[Mutation, ...] = (
         ("test_eom.py",),
     ),
     Mutation(
+        "intrinsic s in the body's rate about n +2 % (hovertop.model.axial_rate)",
+        "model.py",
+        "    return (1.0 / I3 - 1.0 / I1) * L_n - params[11] / I3\n",
+        "    return (1.0 / I3 - 1.0 / I1) * L_n - 1.02 * params[11] / I3\n",
+        ("test_intrinsic.py",),
+    ),
+    Mutation(
+        "linearisation: ell = I3 Omega_s + s with s +2 % (hovertop.linearize)",
+        "linearize.py",
+        "    ell = (lin.I3 * spin + lin.intrinsic)[:, None, None]",
+        "    ell = (lin.I3 * spin + 1.02 * lin.intrinsic)[:, None, None]",
+        ("test_intrinsic.py",),
+    ),
+    Mutation(
         "SI local-field mode: I1 +2 %",
         "si.py",
         "I1=s.from_si(Quantity.INERTIA, self.I1_kgm2),",
