@@ -551,7 +551,8 @@ def test_angular_velocity_is_the_gradient_of_the_rotational_energy() -> None:
         up, down = y.copy(), y.copy()
         up[10 + j] += step
         down[10 + j] -= step
-        grad.append((model.energy(p, w, up, zero_h) - model.energy(p, w, down, zero_h)) / (2 * step))
+        difference = model.energy(p, w, up, zero_h) - model.energy(p, w, down, zero_h)
+        grad.append(difference / (2 * step))
     n = model.axis(*y[6:10])
     omega = np.array(model.angular_velocity(p, *y[10:13], *n))
     # T is quadratic in L: the central difference is exact up to rounding ~1e-16 T / step
@@ -649,7 +650,7 @@ def test_spin_down_acts_on_the_bodys_spin(method: str) -> None:
     assert traj.t_survived == pytest.approx(t_fall, abs=0.05 if method == "fast" else 1e-6)
     closed = (omega0**-0.5 + k * traj.t / (2.0 * TOP_.I3)) ** -2.0
     np.testing.assert_allclose(spin_of(traj, TOP_, -S_BIG), closed, rtol=1e-8)  # as for s = 0
-    with pytest.raises(InvalidParameterError, match="limits.intrinsic"):
+    with pytest.raises(InvalidParameterError, match=r"limits\.intrinsic"):
         simulate(system, y0, 1.0, method=method, limits=FlightLimits().for_top(TOP_, omega1))
 
 
@@ -713,4 +714,5 @@ def test_cli_window_si_refuses_intrinsic_s(capsys: pytest.CaptureFixture[str]) -
     args = ["window", *[x for kv in SIMON_FLAGS.items() for x in kv], "--intrinsic-s", "0.1"]
     assert cli.main(args) != 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--intrinsic-s" in err[0]
+    assert len(err) == 1
+    assert "--intrinsic-s" in err[0]

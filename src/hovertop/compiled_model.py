@@ -159,7 +159,8 @@ def physical_derivatives_many(
 ) -> FloatArray:
     """:func:`hovertop.model.physical_derivative` for k states: (dr, dv, dn, dL), shape (k, 12).
 
-    params (k, 12) (one row per state, layout :data:`hovertop.model.PARAMS`), r, v, n, L (k, 3), H (k, N, 3), G (k, N, 3, 3).
+    params (k, 12) (one row per state, layout :data:`hovertop.model.PARAMS`), r, v, n, L
+    (k, 3), H (k, N, 3), G (k, N, 3, 3).
     """
     out = np.empty((r.shape[0], 12))
     c = np.ascontiguousarray

@@ -19,7 +19,9 @@ Equations of motion (Eqs. 5 and 6 written with L instead of Omega_s and n):
     \\quad \\dot q = \\tfrac12 (0, \\omega) \\otimes q,
     \\quad \\omega = L / I_1 + (1/I_3 - 1/I_1) (L \\cdot n)\\, n,
 
-the last being Euler's equations of a symmetric top (I1, I1, I3) in space axes. Gravity
+the last being Euler's equations of a symmetric top (I1, I1, I3) in space axes (with an
+intrinsic angular momentum s along n, :attr:`System.intrinsic`, omega gains ``-(s/I3) n``:
+L is then the total angular momentum, see :mod:`hovertop.model`). Gravity
 g_vec = -g (sin tilt, 0, cos tilt) models a base tilted by ``tilt`` about the y axis.
 
 The equations themselves (force, torque, energy, invariants, friction) are written once, in
@@ -172,17 +174,13 @@ def quaternion_from_axis(axis: ArrayLike) -> FloatArray:
     return np.array([w, -n[1] * s, n[0] * s, 0.0])
 
 
-def angular_velocity(
-    L: FloatArray, n: FloatArray, top: Top, intrinsic: float = 0.0
-) -> FloatArray:
+def angular_velocity(L: FloatArray, n: FloatArray, top: Top, intrinsic: float = 0.0) -> FloatArray:
     """omega = L/I1 + (1/I3 - 1/I1)(L.n) n - (s/I3) n for a symmetric top (space axes).
 
     ``intrinsic`` is s, m0 R^2 sqrt(g/R) (see :class:`System`); L in m0 R^2 sqrt(g/R), omega
     in sqrt(g/R).
     """
-    return (
-        L / top.I1 + ((1.0 / top.I3 - 1.0 / top.I1) * float(L @ n) - intrinsic / top.I3) * n
-    )
+    return L / top.I1 + ((1.0 / top.I3 - 1.0 / top.I1) * float(L @ n) - intrinsic / top.I3) * n
 
 
 def initial_state(

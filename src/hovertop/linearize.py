@@ -336,10 +336,10 @@ def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
 
     The equations are :func:`hovertop.model.physical_derivative` (force, torque, friction;
     compiled). The spin ell = L . n is held at I3 Omega_s + s (``spin`` is the body's
-    Omega_s, s the intrinsic angular momentum, see :mod:`hovertop.intrinsic`): the torque along n (the spin-down
-    friction, and the finite magnet's quadrature remainder) changes ell only, a slow drift of
-    the spin that the quasi-static linearisation leaves out, so it is removed here
-    (dL/dt - (dL/dt . n) n drives alpha and beta).
+    Omega_s, s the intrinsic angular momentum, see :mod:`hovertop.intrinsic`): the torque
+    along n (the spin-down friction, and the finite magnet's quadrature remainder) changes
+    ell only, a slow drift of the spin that the quasi-static linearisation leaves out, so it
+    is removed here (dL/dt - (dL/dt . n) n drives alpha and beta).
     """
     k, p = q.shape[:2]
     n0 = lin.axis[:, None, :]
