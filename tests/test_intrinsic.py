@@ -716,3 +716,23 @@ def test_cli_window_si_refuses_intrinsic_s(capsys: pytest.CaptureFixture[str]) -
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert "--intrinsic-s" in err[0]
+
+
+def test_cli_simulate_intrinsic_s(capsys: pytest.CaptureFixture[str]) -> None:
+    """simulate --intrinsic-s: the JSON echoes s, the flight conserves energy and J_z, and the
+    linear frequencies are those of the s = 0 top at the spin ell/I3 = Omega_s + s/I3 (the
+    full model depends on ell only)."""
+    s = -0.02
+    flags = ["simulate", "--height", "0.55", "--top-radius", "0.25", "--json"]
+    assert cli.main([*flags, "--spin", "12", "--intrinsic-s", str(s), "--t-end", "5"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["intrinsic_s"] == s
+    assert doc["status"] == "completed"
+    assert doc["energy_drift"] < 1e-9  # as for s = 0 (test_fastpath)
+    assert doc["linear_stable"] is True
+    spin_ell = 12.0 + s / TOP_.I3
+    assert cli.main([*flags, "--spin", repr(spin_ell), "--t-end", "1"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert plain["intrinsic_s"] == 0.0
+    # Jacobians by finite differences (noise ~1e-12 relative) at the same ell: 1e-9
+    np.testing.assert_allclose(doc["linear_frequencies"], plain["linear_frequencies"], rtol=1e-9)

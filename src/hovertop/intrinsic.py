@@ -29,6 +29,13 @@ angular momentum points against the moment. ``Omega_s > 0`` is rotation about n 
 handed sense (mechanical angular momentum along the moment): there ell = I3 Omega_s - |s| and
 the top needs a slightly larger spin; for ``Omega_s < 0`` a slightly smaller one.
 
+The full model. ``hovertop.dynamics.System(..., intrinsic=s)`` (paper units) carries s into
+the equations of motion of :mod:`hovertop.model` (gyrostat: omega = L_perp/I1 +
+(L . n - s)/I3 n, T_rot = |L_perp|^2/(2 I1) + (L . n - s)^2/(2 I3)), and so into both
+integrators and the numerical linearisation; the edges of
+:func:`hovertop.linearize.numerical_spin_windows` (``sense=+1/-1``) match
+:func:`spin_windows_with_intrinsic` to ~1e-9 sqrt(g/R) (tests/test_intrinsic.py).
+
 Units: the functions in SI say so (kg m^2/s, rad/(s T)); :func:`spin_windows_with_intrinsic`
 works in the paper's units (spins in sqrt(g/R), s in m0 R^2 sqrt(g/R), see
 :func:`angular_momentum_unit`).
