@@ -36,16 +36,16 @@ __all__ = [
     "coupling_points",
     "damping_flow",
     "derivative",
+    "drift_about_L",
     "energy",
     "force_torque",
-    "drift_about_L",
     "free_flight",
-    "spin_about_axis",
     "friction",
     "jz",
     "mechanical_spin",
     "physical_derivatives_many",
     "points_many",
+    "spin_about_axis",
 ]
 
 _F = TypeVar("_F", bound=Callable[..., Any])
