@@ -668,3 +668,34 @@ def test_too_heavy_for_the_point_dipole_but_not_for_the_finite_magnet():
     lifted = float(re.search(r"lifts up to ([0-9.]+) g", message).group(1))
     # the largest lift is the mass at the top of the finite trap: 4 printed digits
     assert lifted == pytest.approx(upper_g, abs=0.01)
+
+
+def test_friction_growth_time_matches_the_damped_secular_equation():
+    # design's friction_growth_time_s comes from the linearised full model with the air's
+    # translational and tilt drag; a second formulation is Eq. (16) with the same drag
+    # (stability.damped_mode_growth_rates), solved on the axis from H, H', H''. The full model
+    # and the secular equation agree to ~1e-7 (tests/test_eom.py); 1e-4 leaves room for the
+    # finite-difference Jacobian at the tiny air drag rates (~1e-4 1/s).
+    from hovertop.design import _hover
+    from hovertop.stability import damped_mode_growth_rates
+    from hovertop.units import rpm_to_rad_per_s
+
+    design = quick("paper_loop_10cm.toml")
+    report = analyse(design)
+    doc = report.as_json()
+    growth_time = doc["friction_growth_time_s"]
+    air = doc["air"]
+    hover = _hover(design, design.base, design.top)
+    w0 = hover["scales"].omega0
+    field = hover["source"].axial_field(hover["height"])
+    spin = rpm_to_rad_per_s(doc["launch_spin_rpm"]) / w0
+    rates = damped_mode_growth_rates(
+        hover["top"],
+        field,
+        spin,
+        translational=air["damping_paper_units"]["translational"],
+        tilt=air["damping_paper_units"]["tilt"],
+    )
+    assert max(rates) > 0  # GST Sec. 4: with friction the hover is unstable
+    assert growth_time == pytest.approx(1.0 / (max(rates) * w0), rel=1e-4)
+    assert growth_time > doc["hover_time_s"]  # air drag: the spin falls out long before

@@ -1687,13 +1687,20 @@ def _air_lines(doc: dict[str, Any]) -> list[str]:
     )
     if doc.get("hover_time_s") is None:
         return [f"  hover time: none, {air['message']}", f"    air drag: {law}"]
-    return [
+    lines = [
         f"  hover time: launched at {doc['launch_spin_rpm']:.0f} rpm it hovers "
         f"{doc['hover_time_s']:.4g} s, until the spin falls to {doc['fall_spin_rpm']:.0f} rpm "
         "(the window's lower edge)",
         f"    air drag: {law}; Re = {air['reynolds_launch']:.3g} to {air['reynolds_fall']:.3g}"
         + ("" if air["regime_ok"] else f" ({air['regime_note']})"),
-    ] + ([f"    note: {air['note']}"] if air.get("note") else [])
+    ]
+    growth = doc.get("friction_growth_time_s")
+    if growth is not None:
+        lines.append(
+            f"    friction instability (GST Sec. 4): the mode at "
+            f"{air['friction_growing_mode_frequency_Hz']:.3g} Hz grows by e in {growth:.4g} s"
+        )
+    return lines + ([f"    note: {air['note']}"] if air.get("note") else [])
 
 
 def _cmd_hover_time(args: argparse.Namespace) -> int:

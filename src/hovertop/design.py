@@ -81,6 +81,7 @@ from hovertop.air import (
     spin_down_curve,
 )
 from hovertop.compiled_fields import compiled_source
+from hovertop.damping import Damping
 from hovertop.equilibrium import equilibrium_heights, heights_of, lift, maximum_lift
 from hovertop.errors import HovertopError, InvalidParameterError, NoEquilibriumError
 from hovertop.fields.composite import Superposition
@@ -1446,6 +1447,32 @@ def _verdict(doc: dict[str, Any]) -> tuple[str, str]:
     return "hovers", where + "."
 
 
+def _friction_growth(
+    hover: dict[str, Any], damping: Damping, spin_rad_s: float
+) -> tuple[float, float]:
+    """Growth rate (1/s) and oscillation frequency (Hz) of the fastest-growing mode of the
+    linearised full model with the translational and tilt drag of ``damping`` at
+    ``spin_rad_s`` (GST Sec. 4).
+
+    The spin-down torque only changes the spin, which the linearisation holds fixed, so it is
+    left out (it is the hover time's business). Point dipole, level base, the on-axis hover.
+    """
+    from hovertop.dynamics import System
+    from hovertop.linearize import full_equilibrium, linear_modes, mode_growth_rates
+
+    s: Scales = hover["scales"]
+    w0 = s.omega0
+    drag = Damping(translational=damping.translational, tilt=damping.tilt)
+    system = System(hover["source"], hover["top"], damping=drag)
+    eq = full_equilibrium(system, [0.0, 0.0, float(hover["height"])])
+    spin = spin_rad_s / w0
+    rates = np.asarray(mode_growth_rates(system, spin, eq), dtype=float)
+    freqs = np.asarray(linear_modes(system, spin, eq).frequencies, dtype=float)
+    k = int(np.argmax(rates))
+    frequency_Hz = float(freqs[k]) * w0 / (2.0 * math.pi) if k < freqs.size else math.nan
+    return float(rates[k]) * w0, frequency_Hz
+
+
 def _air_report(
     design: Design, hover: dict[str, Any], launch_rpm: float | None = None
 ) -> tuple[dict[str, Any], dict[str, Any] | None]:
@@ -1455,8 +1482,9 @@ def _air_report(
     ``spin_down_k_N_m_s1_5`` and the details under ``air``) and the spin-down curve (time s,
     spin rpm, the window's edges rpm) for the figure, None without a window. The launch is
     ``launch_rpm``, else the file's ``[air] launch_spin_rpm``, else the middle of the first
-    window; the top falls at the window's lower edge. The friction growth time of the damped
-    linearisation (``friction_growth_time_s``) is not computed here.
+    window; the top falls at the window's lower edge. ``friction_growth_time_s`` is the
+    e-folding time of the fastest-growing mode of the damped linearisation at the launch spin
+    (:func:`_friction_growth`).
     """
     model = design.air
     top = design.top
@@ -1510,6 +1538,17 @@ def _air_report(
     rpm = launch_rpm if launch_rpm is not None else model.launch_spin_rpm
     launch = rpm_to_rad_per_s(rpm) if rpm is not None else float(hover["middle_rad_s"])
     ht = hover_time(top.I3_kgm2, sd, launch, lo, hi, warn=False)
+    out["friction_growth_time_s"] = None
+    if lo < launch < hi:
+        rate, mode_Hz = _friction_growth(hover, damping, launch)
+        details["friction_growth_rate_per_s"] = rate
+        details["friction_growing_mode_frequency_Hz"] = mode_Hz
+        details["friction_growth_note"] = (
+            "the fastest-growing mode of the linearised full model (point dipole) with the "
+            "translational and tilt drag at the launch spin (GST Sec. 4: with friction the hover "
+            "is always unstable); e-folding time 1/rate"
+        )
+        out["friction_growth_time_s"] = 1.0 / rate if rate > 0.0 else None
     out["launch_spin_rpm"] = rad_per_s_to_rpm(launch)
     out["hover_time_s"] = ht.time_s
     out["fall_spin_rpm"] = rad_per_s_to_rpm(lo) if ht.time_s is not None else None
