@@ -49,7 +49,7 @@ from scipy.integrate import solve_ivp  # noqa: E402
 import _common  # noqa: E402  (benchmarks/_common.py, beside this script)
 import _compiled_rhs  # noqa: E402  (the strong baseline: numba rhs for DOP853, beside this script)
 from hovertop import CurrentLoop, Top, equilibrium_mass  # noqa: E402
-from hovertop.dynamics import System, energy, initial_state, rhs  # noqa: E402
+from hovertop.dynamics import FlightLimits, System, energy, initial_state, rhs  # noqa: E402
 from hovertop.fastpath import SCHEMES, default_step, fly, fly_batch  # noqa: E402
 
 FloatArray = npt.NDArray[np.float64]
@@ -246,7 +246,9 @@ def strong_baseline(
     rtol REFERENCE_RTOL on the compiled rhs, checked against the fast path's order-6 scheme at
     a quarter of its default step (``reference_check_position_diff``, R).
     """
-    terms = _compiled_rhs.axial_terms(system.source)
+    # the baseline builds its own field from the base's profile: unwrap hovertop's compiled table
+    source = getattr(system.source, "source", system.source)
+    terms = _compiled_rhs.axial_terms(source)
     if terms is None:
         raise ValueError(f"no compiled baseline field for {system.source!r}")
     params = _compiled_rhs.params_of(system)
@@ -392,7 +394,11 @@ def example_flight(name: str) -> tuple[System, FloatArray, dict[str, Any]]:
     height = float(hover["height"])
     lower, upper = (x / w0 for x in hover["windows_rad_s"][0])
     spin = float(hover["middle_rad_s"]) / w0
-    y0 = initial_state(top, (EXAMPLE_OFFSET, 0.0, height), spin=spin)
+    from hovertop.linearize import full_equilibrium
+
+    # the hover's axis: up or down, whichever way the base's field makes the top hover
+    eq = full_equilibrium(System(hover["source"], top), [0.0, 0.0, height])
+    y0 = initial_state(top, (EXAMPLE_OFFSET, 0.0, height), spin=spin, axis=eq.axis)
     info = {
         "example": f"examples/{name}",
         "height_R": height,
@@ -401,6 +407,7 @@ def example_flight(name: str) -> tuple[System, FloatArray, dict[str, Any]]:
         "spin": spin,
         "window": [lower, upper],
         "launch_offset_R": EXAMPLE_OFFSET,
+        "axis_z": float(eq.axis[2]),
     }
     return System(hover["source"], top), y0, info
 
@@ -509,7 +516,12 @@ def levitron(args: argparse.Namespace) -> dict[str, Any]:
     if refusal is not None:
         out["levitron_reason"] = f"the fast path does not take this system yet ({refusal})"
         return out
-    wall, flight = best_time(lambda: fly(system, y0, t_end, sample_dt=1.0), args.repeats)
+    h = float(info["height_R"])  # the Levitron hovers at 0.28 R of its loop: scale the limits
+    up = 1.0 if info["axis_z"] >= 0 else -1.0  # a top hovering upside down is not "flipped"
+    limits = FlightLimits(floor=0.5 * h, ceiling=h + 1.0, escape_radius=0.5, up=up)
+    wall, flight = best_time(
+        lambda: fly(system, y0, t_end, limits=limits, sample_dt=1.0), args.repeats
+    )
     q = flight.y[-1, 6:10]
     n = np.array(
         [
@@ -528,6 +540,11 @@ def levitron(args: argparse.Namespace) -> dict[str, Any]:
         steps=flight.steps,
         dt=flight.dt,
     )
+    if flight.status_name != "completed":
+        out["levitron_reason"] = (
+            f"the two-minute flight ended early: {flight.status_name} at t = {flight.t_final:.4g}"
+        )
+        return out
     if abs(end_spin - expected) > LEVITRON_SPIN_TOL * expected:
         out["levitron_reason"] = (
             f"the flight's spin at t = {flight.t_final:.4g} is {end_spin:.6g}, not the closed "
