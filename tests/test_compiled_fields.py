@@ -188,7 +188,11 @@ def test_non_axisymmetric_sources_are_not_compiled(source: object) -> None:
     assert compiled_source(source) is source  # the reference path, unchanged
 
 
-@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "path",
+    sorted(p for p in EXAMPLES.glob("*.toml") if not p.stem.startswith("optimise_")),
+    ids=lambda p: p.stem,
+)  # optimise_*.toml are studies (designs with ranges), not designs
 def test_every_axisymmetric_example_compiles(path: Path) -> None:
     design = load_design(path)
     source = design.base.in_paper_units(_scales(design))

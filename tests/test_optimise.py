@@ -164,7 +164,6 @@ def _spec(
     ("optimise", "top", "match"),
     [
         ('objectives = ["speed"]', None, r"unknown objective 'speed'; valid: mass_tolerance"),
-        ('objectives = ["hover_time_s"]', None, r"needs hovertop.air"),
         ('objectives = ["spin_window_ratio"]\ntrails = 3', None, r"no key 'trails'"),
         (
             'objectives = ["spin_window_ratio"]',
@@ -178,10 +177,6 @@ def _spec(
 def test_bad_input_is_one_clear_line(
     tmp_path: Path, optimise: str, top: str | None, match: str
 ) -> None:
-    import importlib.util
-
-    if "hover_time_s" in optimise and importlib.util.find_spec("hovertop.air") is not None:
-        pytest.skip("hovertop.air exists in this tree")
     path = _spec(tmp_path, optimise, *(() if top is None else (top,)))
     with pytest.raises(InvalidParameterError, match=match):
         load_study(path)
@@ -250,3 +245,26 @@ def test_trials_left_running_by_an_interrupt_are_evaluated(tmp_path: Path) -> No
     assert result.trials_complete == 4
     assert result.history[0]["number"] == left.number
     assert result.history[0]["parameters"] == left.params
+
+
+def test_hover_time_objective_is_the_design_hover_time() -> None:
+    """The hover_time_s objective of the ferrite study's baseline equals the quasi-static hover
+    time that hovertop.air's closed form t = (2 I3/k)(Omega_1^-1/2 - Omega_0^-1/2) gives for
+    the example's top, computed here from the design report's own k, launch and fall spins."""
+    from hovertop.design import hover_time_report
+    from hovertop.optimise import _task, evaluate_trial
+    from hovertop.units import rpm_to_rad_per_s
+
+    study = replace(
+        load_study(EXAMPLES / "optimise_ferrite_ring.toml"),
+        objectives=("mass_tolerance_percent", "hover_time_s"),
+        directions=("maximize", "maximize"),
+    )
+    task = replace(_task(study, {p.name: p.value for p in study.parameters}), mass="as_built")
+    result = evaluate_trial(task)
+    example = load_design(EXAMPLES / "ferrite_ring.toml")
+    report = hover_time_report(example)
+    k = report["spin_down_k_N_m_s1_5"]
+    w0, w1 = rpm_to_rad_per_s(report["launch_spin_rpm"]), rpm_to_rad_per_s(report["fall_spin_rpm"])
+    closed = 2.0 * example.top.I3_kgm2 / k * (w1**-0.5 - w0**-0.5)
+    assert result["values"]["hover_time_s"] == pytest.approx(closed, rel=1e-9)
