@@ -50,7 +50,11 @@ EXAMPLES = ROOT / "examples"
 def commands(quick: bool) -> list[list[str]]:
     """The argv lists (after ``hovertop``) to time."""
     base = [["tilt", "--spin", "10", "--top-radius", "0.25"], ["paper"]]
-    designs = [["design", str(p)] for p in sorted(EXAMPLES.glob("*.toml"))]
+    designs = [
+        ["design", str(p)]
+        for p in sorted(EXAMPLES.glob("*.toml"))
+        if not p.stem.startswith("optimise_")  # studies for hovertop optimise, not designs
+    ]
     if quick:
         return [designs[0]] if designs else base[:1]
     return base + designs
