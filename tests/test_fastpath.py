@@ -48,6 +48,7 @@ from hovertop.fastpath import (
     loop_table,
 )
 from hovertop.fields.composite import Superposition, Tilted
+from hovertop.model import N_PARAMS
 
 #: Compiled field vs CurrentLoop: the same formulas in the same regions, so only rounding
 #: differs (measured ~3e-14); 1e-11 leaves room for the cancellation of the elliptic forms.
@@ -239,7 +240,10 @@ def test_drift_is_the_exact_free_symmetric_top(top: Top) -> None:
         top, [0.1, 0.0, 0.5], axis=[0.3, 0.1, 1.0], spin=12.0, transverse_rate=[2.0, -1.0, 0.5]
     )
     h = 0.7  # many nutation periods' worth of angle (|L| h / I1 ~ 20)
-    params = np.array([top.mass, top.moment, top.I1, top.I3, 0.0, 0.0, 0.0])
+    # every entry of the model's parameter vector (hovertop.model.PARAMS): no gravity, no
+    # friction, no intrinsic angular momentum (numba does not bound-check a short array)
+    params = np.zeros(N_PARAMS)
+    params[:4] = [top.mass, top.moment, top.I1, top.I3]
     y = y0.copy()
     _drift(params, y, h)
     ref = solve_ivp(
