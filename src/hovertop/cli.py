@@ -1795,21 +1795,8 @@ def _cmd_design(args: argparse.Namespace) -> int:
 
 
 def _count_of(name: str, low: int, high: int) -> Callable[[str], int]:
-    """An argparse ``type=``: an integer in [low, high]."""
-
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = low - 1
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(
-                f"must be an integer in [{low}, {high}]; got {_typed(text)}"
-            )
-        return value
-
-    convert.__name__ = name
-    return convert
+    """An argparse ``type=``: an integer in [low, high] (see :func:`_integer`)."""
+    return _integer(name, low, high)
 
 
 def _add_capture_parser(sub: Any) -> None:
