@@ -278,6 +278,24 @@ def test_capture_study_is_reproducible_and_counts_every_launch() -> None:
     assert int(np.sum(binned["count"])) == 4
 
 
+def test_capture_flights_feel_the_air() -> None:
+    # the same seeded launches with a spin-down torque that takes the spin from 12 to below the
+    # window's lower edge (7.09 at h = 0.55 R) within the flight: by the closed form
+    # Omega(t)^-1/2 = Omega0^-1/2 + k t / (2 I3) that needs k > 2 I3 (7.09^-1/2 - 12^-1/2) / t;
+    # every top that the frictionless flights catch must then be lost
+    from hovertop.damping import Damping
+
+    ranges = hl.SampleRanges(mass=(0.850, 0.856), spin=(11.5, 12.5), offset=(0.0, 0.002))
+    kw = {"samples": 3, "seed": 5, "t_end": 80.0, "hold_time": 20.0}
+    free = hl.capture_study(LOOP, SHAPE, ranges, **kw)
+    top = SHAPE.with_mass(0.853)
+    k = 4.0 * top.I3 * (7.0**-0.5 - 12.5**-0.5) / 50.0  # out of the window by t = 25
+    damped = hl.capture_study(LOOP, SHAPE, ranges, damping=Damping(spin=k), **kw)
+    assert free.counts()["captured"] >= 1
+    assert damped.counts()["captured"] == 0
+    assert sum(damped.counts().values()) == 3
+
+
 def test_capture_point_for_the_sweep() -> None:
     out = hl.capture_point({"mass": mass_at(0.55), "spin": 12.0, "t_end": 80.0, "hold_time": 20.0})
     assert out["outcome"] in hl.OUTCOMES

@@ -1839,6 +1839,8 @@ def _add_capture_parser(sub: Any) -> None:
 
 
 def _cmd_capture(args: argparse.Namespace) -> int:
+    from hovertop.air import air_damping
+    from hovertop.damping import NO_DAMPING
     from hovertop.launch import (
         DEFAULT_REACTION_TIME,
         GENTLE_LAUNCH,
@@ -1869,7 +1871,8 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         window = mass_window(source, shape)
         spins = (5.0, 25.0)
         mass_unit, spin_unit, to_mass, to_spin = "m0", "sqrt(g/R)", 1.0, 1.0
-        what = f"paper's loop, disk top a = {radius:g} R"
+        what = f"paper's loop, disk top a = {radius:g} R (no air: the paper's units have no SI)"
+        damping: Any = NO_DAMPING
         gentle_speed, react = GENTLE_LAUNCH, DEFAULT_REACTION_TIME
     else:
         if args.top_radius is not None:
@@ -1899,7 +1902,8 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         mass_unit, spin_unit = "g", "rpm"
         to_mass = s.to_si(Quantity.MASS, 1.0) * 1e3
         to_spin = rad_per_s_to_rpm(s.to_si(Quantity.FREQUENCY, 1.0))
-        what = f"design {args.file}"
+        what = f"design {args.file}, with its air ({design.air.name})"
+        damping = air_damping(design.air, design.top, s)  # friction on the flights
         gentle_speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)
         react = s.from_si(Quantity.TIME, REACTION_TIME_S)
     # offsets scale with the trap (h* = 0.5 R for the paper's loop), speeds with its root
@@ -1913,7 +1917,13 @@ def _cmd_capture(args: argparse.Namespace) -> int:
     )
     print(f"[hovertop capture] {args.samples} launches, {what} ...", file=sys.stderr, flush=True)
     study = capture_study(
-        source, shape, ranges, args.samples, args.seed, flight_source=flight_source
+        source,
+        shape,
+        ranges,
+        args.samples,
+        args.seed,
+        flight_source=flight_source,
+        damping=damping,
     )
     try:
         gentle = launch_mass_window(source, shape, gentle_speed, react)
@@ -1948,6 +1958,12 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         "case": what,
         "samples": args.samples,
         "seed": args.seed,
+        "damping_paper_units": {
+            "translational": damping.translational,
+            "tilt": damping.tilt,
+            "spin": damping.spin,
+            "spin_exponent": damping.spin_exponent,
+        },
         "counts": study.counts(),
         "shares": study.shares(),
         "confidence": study.confidence,

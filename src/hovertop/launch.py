@@ -55,6 +55,7 @@ from hovertop._validation import (
     require_positive,
     require_real,
 )
+from hovertop.damping import NO_DAMPING, Damping
 from hovertop.dynamics import (
     COMPLETED,
     FELL,
@@ -1070,6 +1071,7 @@ def capture_study(
     hold_time: float = 60.0,
     confidence: float = 0.95,
     flight_source: FieldSource | None = None,
+    damping: Damping = NO_DAMPING,
 ) -> CaptureStudy:
     """Monte Carlo of launches over ``ranges``: full nonlinear flights on the fast path.
 
@@ -1091,6 +1093,9 @@ def capture_study(
     flight_source : FieldSource, optional
         The same base as coaxial loops for the fast path (:class:`CoaxialLoops`), where
         ``source`` is another representation of it (default: ``source`` itself).
+    damping : Damping
+        Air friction on the flights (paper units; :func:`hovertop.air.air_damping` converts a
+        design's air). The criterion's verdict ignores it (it is an energy budget at launch).
     """
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
         raise InvalidParameterError(f"samples must be an integer >= 1; got {samples!r}.")
@@ -1101,7 +1106,7 @@ def capture_study(
     for i in range(samples):
         point = {k: float(v[i]) for k, v in drawn.items()}
         top = _top_of(shape, point["mass"])
-        res = _launch_point(flight_source or source, top, point, t_end, hold_time)
+        res = _launch_point(flight_source or source, top, point, t_end, hold_time, damping)
         outcomes.append(res.outcome)
         verdicts.append(
             _verdict(
@@ -1143,7 +1148,12 @@ def _top_of(shape: Top | FixedInertia, mass: float) -> Top:
 
 
 def _launch_point(
-    source: FieldSource, top: Top, point: dict[str, float], t_end: float, hold: float
+    source: FieldSource,
+    top: Top,
+    point: dict[str, float],
+    t_end: float,
+    hold: float,
+    damping: Damping = NO_DAMPING,
 ) -> LaunchResult:
     conditions = LaunchConditions(
         spin=point["spin"],
@@ -1154,7 +1164,7 @@ def _launch_point(
         hold_time=hold,
         t_end=t_end,
     )
-    return launch(System(source, top), conditions)
+    return launch(System(source, top, damping=damping), conditions)
 
 
 _POINT_KEYS = (
