@@ -114,26 +114,31 @@ def _number(
     return convert
 
 
-def _count(text: str) -> int:
-    """--n: an integer in [2, 10000] (points in lambda)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if not 2 <= value <= 10000:
-        raise argparse.ArgumentTypeError(f"must be an integer in [2, 10000]; got {_typed(text)}")
-    return value
+def _integer(name: str | None, low: int, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type=``: an integer in [low, high] (>= low when ``high`` is None), with
+    ``name`` in parentheses in the message when given."""
+    what = f"in [{low}, {high}]" if high is not None else f">= {low}"
+    label = f" ({name})" if name else ""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(
+                f"must be an integer {what}{label}; got {_typed(text)}"
+            )
+        return value
+
+    convert.__name__ = "integer"
+    return convert
 
 
-def _positive_count(text: str) -> int:
-    """--workers, --chunk-size: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {_typed(text)}")
-    return value
+#: --n: an integer in [2, 10000] (points in lambda).
+_count = _integer(None, 2, 10000)
+#: --workers, --chunk-size: an integer >= 1.
+_positive_count = _integer(None, 1)
 
 
 def _out_dir(path: str) -> Path:
@@ -2407,24 +2412,6 @@ def _cmd_optimise(args: argparse.Namespace) -> int:
     if args.out:
         print(f"  wrote {', '.join(doc['files'])} to {args.out}")
     return 0
-
-
-def _integer(name: str, low: int, high: int) -> Callable[[str], int]:
-    """An argparse ``type=``: an integer in [low, high] (``name`` in the message)."""
-
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = low - 1
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(
-                f"must be an integer in [{low}, {high}] ({name}); got {_typed(text)}"
-            )
-        return value
-
-    convert.__name__ = "integer"
-    return convert
 
 
 def _add_optimise_parser(sub: Any) -> None:
