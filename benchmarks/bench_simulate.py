@@ -631,8 +631,9 @@ def batch(args: argparse.Namespace) -> dict[str, Any]:
         "batch_parallel_speedup": wall_one / wall_all,
         "batch_dt": result.dt,
         "batch_status_counts": result.counts(),
-        "batch_max_abs_energy_drift": float(np.max(np.abs(result.energy_drift))),
-        "batch_max_abs_jz_drift": float(np.max(np.abs(result.jz_drift))),
+        # relative energy drift, absolute J_z drift (units of m0 sqrt(g R^3)), as before
+        "batch_max_abs_energy_drift": float(np.max(result.energy_drift)),
+        "batch_max_abs_jz_drift": float(np.max(result.jz_drift_absolute)),
     }
 
 
@@ -809,8 +810,8 @@ def report(r: dict[str, Any]) -> str:
         f"  batch_flights_per_s   {r['batch_flights_per_s']:.1f} on {r['batch_threads']} "
         f"threads ({r['threading_layer']}); {r['batch_flights_per_s_one_thread']:.1f} on 1 "
         f"(parallel speedup {r['batch_parallel_speedup']:.2f}x)",
-        f"  statuses {r['batch_status_counts']}; max |energy drift| "
-        f"{r['batch_max_abs_energy_drift']:.1e}, max |J_z drift| "
+        f"  statuses {r['batch_status_counts']}; max energy drift (relative) "
+        f"{r['batch_max_abs_energy_drift']:.1e}, max J_z drift (absolute) "
         f"{r['batch_max_abs_jz_drift']:.1e}",
     ]
     lines += ["", "Ferrite ring base (examples/ferrite_ring.toml):"]

@@ -21,6 +21,7 @@ from scipy.integrate import solve_ivp
 from scipy.special import ellipe, ellipk
 
 from hovertop import CurrentLoop, PointDipole, Top, equilibrium_mass
+from hovertop.damping import NO_DAMPING, Damping
 from hovertop.dynamics import (
     COMPLETED,
     ESCAPED,
@@ -432,10 +433,40 @@ def test_batch_equals_individual_flights(system: System, top: Top) -> None:
         assert batch.status[i] == single.status
         assert batch.t_final[i] == single.t_final
         np.testing.assert_allclose(batch.y_final[i], single.y[-1], rtol=0, atol=1e-13)
-        de = (single.energy[-1] - single.energy[0]) / abs(single.energy[0])
-        assert batch.energy_drift[i] == pytest.approx(de, rel=1e-6, abs=1e-15)
-        assert batch.jz_drift[i] == pytest.approx(single.jz[-1] - single.jz[0], abs=1e-14)
     assert batch.status_names[0] == "flipped"
+
+
+#: Batch drifts vs fly's over every step: the same steps and the same definition
+#: (dynamics.relative_drift); the batch reuses the step's field where fly re-evaluates it at
+#: the renormalised axis, so only rounding (~1e-16 of E, J_z) may differ.
+BATCH_DRIFT_TOL = 1e-12
+
+
+@pytest.mark.parametrize("scheme", ["strang", DEFAULT_SCHEMES[4], DEFAULT_SCHEMES[6]])
+@pytest.mark.parametrize("damped", [False, True])
+def test_batch_drifts_are_those_of_single_flights(
+    loop: CurrentLoop, top: Top, scheme: str, damped: bool
+) -> None:
+    # the one definition of FastFlight (max over the samples of |X - X0| / |X0|), not the
+    # signed end-point change the batch used to report; with friction, energy and J_z fall
+    damping = Damping(translational=0.02, tilt=0.01, spin=1e-3) if damped else NO_DAMPING
+    system = System(loop, top, damping=damping)
+    y0s = _launches(top)
+    batch = fly_batch(system, y0s, 12.0, scheme=scheme)
+    for i, y0 in enumerate(y0s):
+        single = fly(system, y0, 12.0, dt=batch.dt, scheme=scheme)
+        assert single.t.size == single.steps + 1  # every step is a sample
+        assert batch.steps[i] == single.steps
+        for got, want in (
+            (batch.energy_drift[i], single.energy_drift),
+            (batch.jz_drift[i], single.jz_drift),
+            (batch.jz_drift_absolute[i], single.jz_drift_absolute),
+        ):
+            assert got == pytest.approx(want, rel=BATCH_DRIFT_TOL, abs=BATCH_DRIFT_TOL)
+    if damped:  # the drifts are the friction's losses, far above the splitting error
+        assert np.min(batch.energy_drift) > 1e-4
+    else:  # untilted, undamped: J_z is conserved by both flows (to rounding)
+        assert np.max(batch.jz_drift_absolute) < JZ_TOL
 
 
 def test_batch_same_result_on_one_and_two_threads(system: System, top: Top) -> None:

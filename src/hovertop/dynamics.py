@@ -64,6 +64,7 @@ __all__ = [
     "model_params",
     "quaternion_from_axis",
     "relative_drift",
+    "relative_drift_of",
     "rhs",
     "rotation_matrix",
     "vertical_angular_momentum",
@@ -307,14 +308,36 @@ def relative_drift(values: FloatArray) -> float:
     """The one definition of an invariant's drift: max |v - v0| / |v0| over the samples.
 
     Relative, dimensionless; absolute (in the invariant's units) when v0 = 0; 0 for a single
-    sample. Used for ``energy_drift`` and ``jz_drift`` of every flight result.
+    sample. Used for ``energy_drift`` and ``jz_drift`` of every flight result (the batch of
+    :func:`hovertop.fastpath.fly_batch` through :func:`relative_drift_of`).
     """
     values = np.asarray(values, dtype=float)
     if values.size < 2:
         return 0.0
-    scale = abs(float(values[0]))
-    diff = float(np.max(np.abs(values - values[0])))
-    return diff / scale if scale > 0 else diff
+    return float(relative_drift_of(absolute_drift(values), values[0]))
+
+
+def relative_drift_of(absolute: ArrayLike, initial: ArrayLike) -> FloatArray:
+    """:func:`relative_drift` from its parts: ``absolute / |initial|`` (``absolute`` where 0).
+
+    Parameters
+    ----------
+    absolute : array_like
+        max |v - v0| over the samples (:func:`absolute_drift`), in the invariant's units.
+    initial : array_like
+        v0, the invariant at the first sample, same units (broadcast against ``absolute``).
+
+    Returns
+    -------
+    ndarray
+        Dimensionless, or in the invariant's units where v0 = 0.
+    """
+    diff = np.asarray(absolute, dtype=float)
+    scale = np.abs(np.asarray(initial, dtype=float))
+    diff, scale = np.broadcast_arrays(diff, scale)
+    out = np.array(diff, dtype=float)
+    np.divide(diff, scale, out=out, where=scale > 0)
+    return out
 
 
 def absolute_drift(values: FloatArray) -> float:

@@ -90,6 +90,7 @@ from hovertop.dynamics import (
     absolute_drift,
     model_params,
     relative_drift,
+    relative_drift_of,
 )
 from hovertop.errors import InvalidParameterError
 
@@ -390,14 +391,24 @@ def _advance(
     h: float,
     kick: FloatArray,
     drift: FloatArray,
-) -> tuple[int, int]:
-    """Integrate ``y`` in place until an event or ``n_steps``; returns (status, steps)."""
+    e0: float,
+) -> tuple[int, int, float, float]:
+    """Integrate ``y`` in place until an event or ``n_steps``.
+
+    Returns (status, steps, max |E - e0|, max |J_z - J_z(0)|) over every step. After a
+    step the field buffer H holds the field at the step's configuration (its last kick, the
+    renormalisation and the friction move neither r nor the axis), so the energy costs no
+    field evaluation.
+    """
     N = nodes.shape[0]
     pts = np.empty((N, 3))
     H = np.empty((N, 3))
     G = np.empty((N, 3, 3))
     ft = np.empty(6)
     damped = _is_damped(params)
+    jz0 = _jz(params, y)
+    de = 0.0
+    djz = 0.0
     _force_torque(loops, params, nodes, weights, y, pts, H, G, ft)
     status = _classify(limits, y)
     step = 0
@@ -405,7 +416,9 @@ def _advance(
         _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped)
         step += 1
         status = _classify(limits, y)
-    return status, step
+        de = max(de, abs(_model_energy(params, weights, y, H) - e0))
+        djz = max(djz, abs(_jz(params, y) - jz0))
+    return status, step, de, djz
 
 
 @_jit(cache=True, parallel=True)
@@ -424,9 +437,15 @@ def _batch_kernel(
     steps: IntArray,
     y_final: FloatArray,
     e0: FloatArray,
-    e1: FloatArray,
+    de: FloatArray,
+    jz0: FloatArray,
+    djz: FloatArray,
 ) -> None:
-    """Many flights at once, one per ``prange`` iteration (numba's thread pool)."""
+    """Many flights at once, one per ``prange`` iteration (numba's thread pool).
+
+    Writes each flight's status, steps, final state, E(0), max |E - E(0)|, J_z(0) and
+    max |J_z - J_z(0)| over its steps.
+    """
     for i in prange(y0s.shape[0]):
         N = nodes.shape[0]
         pts = np.empty((N, 3))
@@ -434,10 +453,14 @@ def _batch_kernel(
         G = np.empty((N, 3, 3))
         y = y0s[i].copy()
         e0[i] = _energy(loops, params, nodes, weights, y, pts, H, G)
-        st, n = _advance(loops, params, nodes, weights, limits, y, n_steps, h, kick, drift)
+        jz0[i] = _jz(params, y)
+        st, n, de_i, djz_i = _advance(
+            loops, params, nodes, weights, limits, y, n_steps, h, kick, drift, e0[i]
+        )
         status[i] = st
         steps[i] = n
-        e1[i] = _energy(loops, params, nodes, weights, y, pts, H, G)
+        de[i] = de_i
+        djz[i] = djz_i
         y_final[i] = y
 
 
@@ -740,9 +763,15 @@ class BatchFlights:
     y_final : ndarray, shape (k, 13)
         Final states.
     energy_drift : ndarray, shape (k,)
-        Signed relative energy change (E(t_final) - E(0)) / |E(0)| (absolute if E(0) = 0).
+        Relative: max |E(t) - E(0)| / |E(0)| over every step of each flight
+        (:func:`~hovertop.dynamics.relative_drift`, as :attr:`FastFlight.energy_drift`; equal
+        to it when :func:`fly` keeps every step).
     jz_drift : ndarray, shape (k,)
-        J_z(t_final) - J_z(0), units of m0 sqrt(g R^3).
+        Relative: max |J_z(t) - J_z(0)| / |J_z(0)| over every step (as
+        :attr:`FastFlight.jz_drift`).
+    jz_drift_absolute : ndarray, shape (k,)
+        max |J_z(t) - J_z(0)| over every step, units of m0 sqrt(g R^3) (as
+        :attr:`FastFlight.jz_drift_absolute`).
     steps : ndarray of int, shape (k,)
         Steps taken by each flight.
     dt : float
@@ -758,6 +787,7 @@ class BatchFlights:
     y_final: FloatArray
     energy_drift: FloatArray
     jz_drift: FloatArray
+    jz_drift_absolute: FloatArray
     steps: IntArray
     dt: float
     order: int
@@ -1045,7 +1075,8 @@ def fly_batch(
     Returns
     -------
     BatchFlights
-        Final state, status, end time and energy/J_z change of each flight.
+        Final state, status, end time and the energy and J_z drifts of each flight (the
+        definitions of :class:`FastFlight`, over every step).
 
     Notes
     -----
@@ -1074,7 +1105,9 @@ def fly_batch(
     steps = np.empty(k, dtype=np.int64)
     y_final = np.empty((k, STATE_SIZE))
     e0 = np.empty(k)
-    e1 = np.empty(k)
+    de = np.empty(k)
+    jz0 = np.empty(k)
+    djz = np.empty(k)
     previous = numba.get_num_threads()
     numba.set_num_threads(n_threads)
     try:
@@ -1094,23 +1127,19 @@ def fly_batch(
                 steps,
                 y_final,
                 e0,
-                e1,
+                de,
+                jz0,
+                djz,
             )
     finally:
         numba.set_num_threads(previous)
-    scale = np.abs(e0)
-    de = e1 - e0
-    energy_drift = np.divide(de, scale, out=de.copy(), where=scale > 0)
-    jz0 = params[0] * (states[:, 0] * states[:, 4] - states[:, 1] * states[:, 3]) + states[:, 12]
-    jz1 = (
-        params[0] * (y_final[:, 0] * y_final[:, 4] - y_final[:, 1] * y_final[:, 3]) + y_final[:, 12]
-    )
     return BatchFlights(
         status=status,
         t_final=np.asarray(steps * h, dtype=np.float64),
         y_final=y_final,
-        energy_drift=energy_drift,
-        jz_drift=jz1 - jz0,
+        energy_drift=relative_drift_of(de, e0),
+        jz_drift=relative_drift_of(djz, jz0),
+        jz_drift_absolute=djz,
         steps=steps,
         dt=h,
         order=chosen.order,
