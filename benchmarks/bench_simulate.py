@@ -384,10 +384,10 @@ def example_flight(name: str) -> tuple[System, FloatArray, dict[str, Any]]:
     (``hovertop.design``: the lowest stable height with a window); the top is launched
     EXAMPLE_OFFSET R off the axis at the middle of the window.
     """
-    from hovertop.design import _hover, load_design  # the design report's own hover point
+    from hovertop.design import hover_analysis, load_design  # the design report's own hover point
 
     design = load_design(EXAMPLES / name)
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     scales = hover["scales"]
     w0 = float(scales.omega0)
     top = hover["top"]

@@ -21,7 +21,7 @@ from hovertop.compiled_fields import (
     field_table,
     profile_row,
 )
-from hovertop.design import _scales, load_design
+from hovertop.design import design_scales, load_design
 from hovertop.dynamics import System, initial_state
 from hovertop.equilibrium import equilibrium_mass
 from hovertop.errors import InvalidParameterError
@@ -195,7 +195,7 @@ def test_non_axisymmetric_sources_are_not_compiled(source: object) -> None:
 )  # optimise_*.toml are studies (designs with ranges), not designs
 def test_every_axisymmetric_example_compiles(path: Path) -> None:
     design = load_design(path)
-    source = design.base.in_paper_units(_scales(design))
+    source = design.base.in_paper_units(design_scales(design))
     if not design.axisymmetric:
         with pytest.raises(NotCompilableError):
             field_table(source)

@@ -447,7 +447,7 @@ def test_temperature_margin_is_where_the_top_falls():
 
     from scipy.optimize import brentq
 
-    from hovertop.design import _scaled_base
+    from hovertop.design import scaled_base
 
     design = quick("levitron_simon.toml")
     doc = analyse(design).as_json()
@@ -458,7 +458,7 @@ def test_temperature_margin_is_where_the_top_falls():
 
     def has_window(kelvin: float) -> bool:
         factor = 1 + design.base_coefficient_per_K * kelvin
-        base = _scaled_base(design.base, factor)
+        base = scaled_base(design.base, factor)
         top = dc_replace(
             design.top,
             moment_Am2=design.top.moment_Am2 * (1 + design.top_coefficient_per_K * kelvin),
@@ -676,7 +676,7 @@ def test_friction_growth_time_matches_the_damped_secular_equation():
     # (stability.damped_mode_growth_rates), solved on the axis from H, H', H''. The full model
     # and the secular equation agree to ~1e-7 (tests/test_eom.py); 1e-4 leaves room for the
     # finite-difference Jacobian at the tiny air drag rates (~1e-4 1/s).
-    from hovertop.design import _hover
+    from hovertop.design import hover_analysis
     from hovertop.stability import damped_mode_growth_rates
     from hovertop.units import rpm_to_rad_per_s
 
@@ -685,7 +685,7 @@ def test_friction_growth_time_matches_the_damped_secular_equation():
     doc = report.as_json()
     growth_time = doc["friction_growth_time_s"]
     air = doc["air"]
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     w0 = hover["scales"].omega0
     field = hover["source"].axial_field(hover["height"])
     spin = rpm_to_rad_per_s(doc["launch_spin_rpm"]) / w0

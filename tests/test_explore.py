@@ -233,11 +233,11 @@ def test_design_tab_unchanged_by_replace(ring: Design) -> None:
 @pytest.mark.parametrize("name", ["ferrite_ring", "levitron_simon", "hall_probe_profile"])
 def test_quick_hover_is_the_design_reports_hover(name: str) -> None:
     """The explorer's vectorised force balance finds the design report's (brentq) hover."""
-    from hovertop.design import _hover
+    from hovertop.design import hover_analysis
     from hovertop.explore import _quick_hover
 
     design = load_design(EXAMPLES / f"{name}.toml")
-    ref = _hover(design, design.base, design.top)
+    ref = hover_analysis(design, design.base, design.top)
     got = _quick_hover(design)
     # both refine the same bracket of Eq. (8) to 1e-14 R; heights are ~1 R
     assert got["height"] == pytest.approx(ref["height"], rel=1e-12, abs=0.0)

@@ -440,7 +440,7 @@ def test_bad_input_names_the_parameter(kwargs, message):
 
 def test_design_reports_the_finite_magnet_and_its_ballast_works():
     from hovertop import finite_magnet as fm
-    from hovertop.design import _hover, analyse, load_design
+    from hovertop.design import analyse, hover_analysis, load_design
 
     design = dataclasses.replace(load_design(EXAMPLES / "ferrite_ring.toml"), tilt=False)
     doc = analyse(design).as_json()
@@ -453,7 +453,7 @@ def test_design_reports_the_finite_magnet_and_its_ballast_works():
     assert fin["ballast_g"] == pytest.approx(0.5 * (lo + hi) - doc["top_mass_g"], rel=1e-12)
     assert (fin["spin_window_rad_s"] == []) == ("error" in fin)
     # adding the ballast at the centre of mass (I1, I3, offset kept) gives a spin window
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     s, t = hover["scales"], hover["top"]
     L = s.length_m
     mag = design.top_magnet

@@ -212,7 +212,7 @@ def test_constraints_keep_the_front_feasible(tmp_path: Path) -> None:
 def test_ferrite_study_baseline_is_the_example() -> None:
     """The shipped ferrite study's baseline (its `value`s, as built) is examples/ferrite_ring:
     the same top mass and the same mass tolerance as `hovertop design` reports for it."""
-    from hovertop.design import _hover, _mass_window_near
+    from hovertop.design import hover_analysis, mass_window_near
     from hovertop.optimise import _task, evaluate_trial
     from hovertop.region import FixedInertia
 
@@ -221,8 +221,8 @@ def test_ferrite_study_baseline_is_the_example() -> None:
     task = replace(_task(study, {p.name: p.value for p in study.parameters}), mass="as_built")
     result = evaluate_trial(task)
     example = load_design(EXAMPLES / "ferrite_ring.toml")
-    hover = _hover(example, example.base, example.top)
-    window = _mass_window_near(hover["source"], FixedInertia(hover["top"]), hover["top"].mass)
+    hover = hover_analysis(example, example.base, example.top)
+    window = mass_window_near(hover["source"], FixedInertia(hover["top"]), hover["top"].mass)
     assert result["facts"]["top_mass_g"] == pytest.approx(example.top.mass_kg * 1e3, rel=1e-12)
     # the same file read two ways: equal to rounding
     assert result["values"]["mass_tolerance_percent"] == pytest.approx(

@@ -2061,9 +2061,9 @@ def _design_lines(doc: dict[str, Any]) -> list[str]:
                 lo_g, hi_g = fm["mass_window_g"]
                 text += f", mass window {lo_g:.3f} to {hi_g:.3f} g"
             if fm.get("ballast_g") is not None:
-                from hovertop.design import _ballast_advice
+                from hovertop.design import ballast_advice
 
-                text += f", ballast: {_ballast_advice(fm['ballast_g'], wash['washer_mass_g'])}"
+                text += f", ballast: {ballast_advice(fm['ballast_g'], wash['washer_mass_g'])}"
             out.append(text)
         out.append(
             "  point dipole at the centre of mass (Sec. 2.1's model, for comparison; every "

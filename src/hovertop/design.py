@@ -104,11 +104,22 @@ __all__ = [
     "DesignReport",
     "LaunchInputs",
     "analyse",
+    "ballast_advice",
+    "below_trap_masked",
+    "design_from_table",
+    "design_scales",
+    "dimensionless_top",
     "equivalent_loop",
+    "finite_size_report",
+    "grams_per_m0",
     "has_coil_base",
+    "hover_analysis",
     "hover_time_report",
     "launch_inputs",
     "load_design",
+    "mass_window_near",
+    "scaled_base",
+    "temperature_margin",
 ]
 
 #: Ferrite's remanence falls by about 0.2 % per kelvin: the default temperature coefficient
@@ -635,7 +646,7 @@ def load_design(path: str | Path) -> Design:
     except tomllib.TOMLDecodeError as exc:
         raise _fail(f"FILE {str(p)!r} is not valid TOML: {exc}.") from None
     try:
-        return _design(doc, p)
+        return design_from_table(doc, p)
     except InvalidParameterError:
         raise
     except (ArithmeticError, TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
@@ -645,7 +656,27 @@ def load_design(path: str | Path) -> Design:
         ) from None
 
 
-def _design(doc: dict[str, Any], p: Path) -> Design:
+def design_from_table(doc: dict[str, Any], p: Path) -> Design:
+    """A design from its parsed TOML table (what :func:`load_design` does after reading).
+
+    Parameters
+    ----------
+    doc : dict
+        The file's table (layout in the module docstring; SI: metres, tesla, grams).
+    p : Path
+        The file it came from; its stem names the design when ``doc`` has no ``name``.
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    InvalidParameterError
+        One line naming the section or key, for a missing or unknown key or a value of the
+        wrong type or out of range (:func:`load_design` also turns the rare other errors
+        into that line).
+    """
     _check_keys(doc, "", _SECTIONS)
     base_spec = doc.get("base")
     if not isinstance(base_spec, dict):
@@ -783,7 +814,19 @@ def _base_size(base: Any) -> float:
     return float(base.size_m)
 
 
-def _scales(design: Design) -> Scales:
+def design_scales(design: Design) -> Scales:
+    """The design's unit system: R = the base's size (m), B0 = |B| one R above the base's
+    top face (T; 1e-3 T where that field is 0), mu = the top's moment (A m^2).
+
+    Parameters
+    ----------
+    design : Design
+
+    Returns
+    -------
+    Scales
+        Every conversion of the design report goes through it.
+    """
     R = _base_size(design.base)
     B0 = abs(float(design.base.axial_derivatives_si([R], 0)[0, 0]))
     if B0 == 0.0:
@@ -791,7 +834,22 @@ def _scales(design: Design) -> Scales:
     return Scales(length_m=R, field_T=B0, moment_Am2=design.top.moment_Am2)
 
 
-def _dimensionless_top(top: TopSI, s: Scales) -> Top:
+def dimensionless_top(top: TopSI, s: Scales) -> Top:
+    """An SI top in the paper's units of ``s``.
+
+    Parameters
+    ----------
+    top : TopSI
+        Mass (kg), moments of inertia I1, I3 (kg m^2), moment (A m^2).
+    s : Scales
+        The unit system (:func:`design_scales`).
+
+    Returns
+    -------
+    Top
+        Mass in m0, I1 and I3 in m0 R^2, moment in units of ``s.moment_Am2`` (1 unless the
+        top differs from the design's).
+    """
     return Top(
         mass=s.from_si(Quantity.MASS, top.mass_kg),
         I1=s.from_si(Quantity.INERTIA, top.I1_kgm2),
@@ -800,18 +858,57 @@ def _dimensionless_top(top: TopSI, s: Scales) -> Top:
     )
 
 
-def _grams_per_m0(s: Scales) -> float:
-    """Grams in one m0 (the paper's mass unit): the design report's one mass conversion."""
+def grams_per_m0(s: Scales) -> float:
+    """Grams in one m0 (the paper's mass unit): the design report's one mass conversion.
+
+    Parameters
+    ----------
+    s : Scales
+        The unit system (:func:`design_scales`).
+
+    Returns
+    -------
+    float
+        g per m0 = mu B0 / (g R).
+    """
     return s.to_si(Quantity.MASS, 1.0) * 1e3
 
 
-def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
-    """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI)."""
-    s = _scales(design)
+def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
+    """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI).
+
+    Parameters
+    ----------
+    design : Design
+        Supplies the unit system (:func:`design_scales`; its R and B0 are the design's own
+        base's even when ``base`` differs, e.g. warmed).
+    base : SI field source
+        The base (metres, tesla), e.g. ``design.base`` or :func:`scaled_base` of it.
+    top : TopSI
+        The top (kg, kg m^2, A m^2).
+
+    Returns
+    -------
+    dict
+        ``scales`` (Scales), ``source`` (the base in paper units, compiled where it can be),
+        ``top`` (the paper-units Top), ``height`` (the hover height used, R: the lowest stable
+        one with a spin window, else the lowest stable one), ``heights_m`` (every balance
+        height, m), ``stable_flags`` (vertical stability of each), ``windows_rad_s`` (spin
+        windows, [(lo, hi)] in rad/s), ``vertical_Hz`` and ``lateral_Hz`` (adiabatic
+        frequencies, Hz), ``middle_rad_s`` (the first window's middle, rad/s, or None) and
+        ``modes_Hz`` ([(frequency in Hz, label)] at that spin).
+
+    Raises
+    ------
+    NoEquilibriumError
+        One line with the reason and remedy when the top balances nowhere, or only where it
+        is vertically unstable (Eq. 11).
+    """
+    s = design_scales(design)
     # the compiled field table where the base has one (every axisymmetric base): the statics,
     # windows and linearisation below then run on compiled_fields' kernels
     source = compiled_source(base.in_paper_units(s))
-    t = _dimensionless_top(top, s)
+    t = dimensionless_top(top, s)
     span = None  # the source's own heights (a measured profile) or the default range
     try:
         eq = equilibrium_heights(source, t.mass, t.moment, span)
@@ -911,12 +1008,31 @@ def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     }
 
 
-def _scaled_base(base: Any, factor: float) -> Any:
-    """The base with every magnetisation and current multiplied by ``factor``."""
+def scaled_base(base: Any, factor: float) -> Any:
+    """The base with every magnetisation and current multiplied by ``factor``.
+
+    Parameters
+    ----------
+    base : SI field source
+        Magnets (``polarization_T``, T), coils (``current_A``, A), dipole rings
+        (``moment_Am2``, A m^2), a fitted profile (its coefficients, T) or a superposition.
+    factor : float
+        Dimensionless, e.g. 1 + coefficient x dT for a temperature change.
+
+    Returns
+    -------
+    SI field source
+        Same type and geometry, field multiplied by ``factor``.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a source whose field cannot be scaled this way.
+    """
     from dataclasses import replace
 
     if isinstance(base, Superposition):
-        return Superposition(tuple(_scaled_base(b, factor) for b in base.sources))
+        return Superposition(tuple(scaled_base(b, factor) for b in base.sources))
     if hasattr(base, "coefficients"):  # a fitted profile: the field is linear in them
         return replace(base, coefficients=tuple(c * factor for c in base.coefficients))
     for attr in ("polarization_T", "current_A", "moment_Am2"):
@@ -971,7 +1087,7 @@ def _finite_lift_note(design: Design, source: Any, s: Scales, t: Top, height: fl
         options={"xatol": 1e-10},
     )
     top_lift, at = -float(peak.fun), float(peak.x)
-    grams = top_lift * _grams_per_m0(s)
+    grams = top_lift * grams_per_m0(s)
     if not top_lift > t.mass:
         return f" The finite top magnet lifts at most {grams:.4g} g too."
     return (
@@ -983,7 +1099,7 @@ def _finite_lift_note(design: Design, source: Any, s: Scales, t: Top, height: fl
     )
 
 
-def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
+def finite_size_report(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
     """The top's magnet as a finite rigid body off the centre of mass (``finite_magnet``).
 
     Uses :mod:`hovertop.finite_magnet`: force and torque by quadrature over the magnet's
@@ -1004,6 +1120,18 @@ def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
     comparison ``point_dipole`` (the moment at the centre of mass: the rest of the report;
     its ``hover_height_m`` is the centre of mass's) and ``point_dipole_at_magnet`` (the
     moment at the magnet's centre: the offset alone, without the magnet's size).
+
+    Parameters
+    ----------
+    design : Design
+        The design; its ``top_magnet`` (SI, m) is the magnet modelled.
+    hover : dict
+        :func:`hover_analysis` of the design (its scales, source, top and height).
+
+    Returns
+    -------
+    dict
+        ``{"finite_magnet": dict or None, "finite_size": dict or None}`` (keys above, SI).
     """
     mag = design.top_magnet
     if mag is None or not design.axisymmetric:
@@ -1012,7 +1140,7 @@ def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
 
     s: Scales = hover["scales"]
     L, w0 = s.length_m, s.omega0
-    to_g = _grams_per_m0(s)
+    to_g = grams_per_m0(s)
     t: Top = hover["top"]
     h_pd = float(hover["height"])
     source = fm.upright(hover["source"], h_pd)
@@ -1105,7 +1233,7 @@ def _finite_size(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
 
     finite = model(magnet)
     offset_only = model(magnet.as_point_dipole())
-    pd_window = _mass_window_near(hover["source"], FixedInertia(t), t.mass)
+    pd_window = mass_window_near(hover["source"], FixedInertia(t), t.mass)
     finite["model"] = (
         "rigid, uniformly axially magnetised ring; force and torque by quadrature over its "
         "volume, its centre offset from the centre of mass"
@@ -1203,11 +1331,30 @@ def _profile_uncertainty(design: Design, height_m: float, samples: int = 400) ->
     }
 
 
-def _mass_window_near(source: Any, shape: FixedInertia, mass: float) -> MassWindow:
+def mass_window_near(source: Any, shape: FixedInertia, mass: float) -> MassWindow:
     """Mass window (m0) of the height window whose masses contain ``mass``, else the nearest.
 
     A base can trap at several height ranges (a ring's field reverses over its hole); each
     gives its own mass window (Eq. 8 over the heights of that range).
+
+    Parameters
+    ----------
+    source : FieldSource
+        The base in the paper's units (positions in R, fields in H0).
+    shape : FixedInertia
+        The top's shape (inertia and moment kept while the mass varies).
+    mass : float
+        The top's mass, m0.
+
+    Returns
+    -------
+    MassWindow
+        Lower and upper mass, m0 (lifts sampled at 2001 heights of the chosen window).
+
+    Raises
+    ------
+    HovertopError
+        From :func:`~hovertop.region.mass_window` when no height window exists.
     """
     windows = height_windows(source, shape)
     if not windows:
@@ -1228,8 +1375,21 @@ def _mass_window_near(source: Any, shape: FixedInertia, mass: float) -> MassWind
     return best
 
 
-def _ballast_advice(ballast_g: float, washer_g: float) -> str:
-    """'add 0.5 g of ballast (2 washers)', in grams first: washers only when a few will do."""
+def ballast_advice(ballast_g: float, washer_g: float) -> str:
+    """'add 0.5 g of ballast (2 washers)', in grams first: washers only when a few will do.
+
+    Parameters
+    ----------
+    ballast_g : float
+        Grams to add (negative: remove).
+    washer_g : float
+        Mass of one washer, g (> 0).
+
+    Returns
+    -------
+    str
+        "no change" when less than half a washer; washers are named up to 12.
+    """
     n = round(ballast_g / washer_g)
     if n == 0:
         return "no change"
@@ -1249,9 +1409,9 @@ def _hover_at(design: Design, kelvin: float) -> dict[str, Any]:
     factor_t = 1.0 + design.top_coefficient_per_K * kelvin
     if factor_b <= 0.0 or factor_t <= 0.0:
         raise NoEquilibriumError(f"a magnetisation vanishes {kelvin:+g} K from here.")
-    base = design.base if factor_b == 1.0 else _scaled_base(design.base, factor_b)
+    base = design.base if factor_b == 1.0 else scaled_base(design.base, factor_b)
     top = replace(design.top, moment_Am2=design.top.moment_Am2 * factor_t)
-    return _hover(design, base, top)
+    return hover_analysis(design, base, top)
 
 
 def _hovers_at(design: Design, kelvin: float) -> bool:
@@ -1267,7 +1427,7 @@ _MARGIN_MAX_K = 200.0
 _MARGIN_TOL_K = 5e-3
 
 
-def _temperature_margin(design: Design, sign: float) -> float | None:
+def temperature_margin(design: Design, sign: float) -> float | None:
     """Kelvin the room may warm (sign +1) or cool (-1) before the top falls, K.
 
     Root finding on the temperature: the magnetisations are scaled by 1 + coefficient x dT
@@ -1275,6 +1435,18 @@ def _temperature_margin(design: Design, sign: float) -> float | None:
     vertical stability, a non-empty spin window at the top's fixed mass and inertia), the
     first failing step of a doubling scan from 0.25 K brackets the edge and bisection finds
     it to 5 mK. None when the top does not fall within 200 K (or nothing drifts).
+
+    Parameters
+    ----------
+    design : Design
+        Its ``base_coefficient_per_K`` and ``top_coefficient_per_K`` (1/K) set the drift.
+    sign : float
+        +1 for warming, -1 for cooling.
+
+    Returns
+    -------
+    float or None
+        The margin, K (to 5 mK).
     """
     if design.base_coefficient_per_K == 0.0 and design.top_coefficient_per_K == 0.0:
         return None
@@ -1325,10 +1497,10 @@ def _temperature(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
         [rad_per_s_to_rpm((lw - lc) / span), rad_per_s_to_rpm((hw - hc) / span)]
         for (lw, hw), (lc, hc) in zip(warm["windows_rad_s"], cool["windows_rad_s"], strict=False)
     ]
-    to_g = _grams_per_m0(s)
+    to_g = grams_per_m0(s)
     try:
         mw_warm, mw_cool = (
-            _mass_window_near(h["source"], FixedInertia(h["top"]), h["top"].mass)
+            mass_window_near(h["source"], FixedInertia(h["top"]), h["top"].mass)
             for h in (warm, cool)
         )
     except HovertopError as exc:
@@ -1396,7 +1568,7 @@ def _verdict(doc: dict[str, Any]) -> tuple[str, str]:
             ballast = fm.get("ballast_g")
             if window and ballast is not None:
                 text += (
-                    f"; {_ballast_advice(ballast, doc['washers']['washer_mass_g'])} to reach "
+                    f"; {ballast_advice(ballast, doc['washers']['washer_mass_g'])} to reach "
                     f"the middle of its mass window {window[0]:.3f}-{window[1]:.3f} g"
                 )
             no.append(text)
@@ -1413,7 +1585,7 @@ def _verdict(doc: dict[str, Any]) -> tuple[str, str]:
         no.append(
             f"no spin is stable at {doc['hover_height_m'] * 1e3:.4g} mm with {mass:.4g} g "
             f"(mass window {lo_g:.3f}-{hi_g:.3f} g): "
-            + _ballast_advice(doc["ballast_g"], doc["washers"]["washer_mass_g"])
+            + ballast_advice(doc["ballast_g"], doc["washers"]["washer_mass_g"])
         )
     if no:
         return "does not hover", "does not hover: " + "; ".join(no) + "."
@@ -1586,7 +1758,7 @@ def hover_time_report(design: Design, launch_rpm: float | None = None) -> dict[s
     """
     if launch_rpm is not None and not (math.isfinite(launch_rpm) and 0 < launch_rpm <= 1e6):
         raise InvalidParameterError(f"launch spin must be in (0, 1e6] rpm; got {launch_rpm!r}.")
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     out, _curve = _air_report(design, hover, launch_rpm)
     if not design.axisymmetric:
         out["air"]["note"] = (
@@ -1605,10 +1777,10 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
     say = progress or (lambda _m: None)
     top = design.top
     say("hover height, windows and frequencies")
-    hover = _hover(design, design.base, top)
+    hover = hover_analysis(design, design.base, top)
     s: Scales = hover["scales"]
     w0 = s.omega0
-    to_g = _grams_per_m0(s)
+    to_g = grams_per_m0(s)
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
@@ -1640,7 +1812,7 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         )
     say("mass window")
     shape = FixedInertia(hover["top"])
-    mw = _mass_window_near(hover["source"], shape, hover["top"].mass)
+    mw = mass_window_near(hover["source"], shape, hover["top"].mass)
     doc["mass_window_g"] = [mw.lower * to_g, mw.upper * to_g]
     doc["mass_tolerance_percent"] = mw.tolerance_percent
     middle_g = 0.5 * (mw.lower + mw.upper) * to_g
@@ -1652,7 +1824,7 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
         "washer_mass_g": washer_g,
         "change": n_washers,
         "ballast_g": ballast_g,
-        "advice": _ballast_advice(ballast_g, washer_g),
+        "advice": ballast_advice(ballast_g, washer_g),
         "mass_after_g": top.mass_kg * 1e3 + n_washers * washer_g,
         "window_middle_g": middle_g,
     }
@@ -1665,11 +1837,11 @@ def analyse(design: Design, progress: Callable[[str], None] | None = None) -> De
     say("temperature")
     doc["temperature"] = _temperature(design, hover)
     doc["temperature_margin_K"] = {
-        "warmer": _temperature_margin(design, +1.0) if hover["windows_rad_s"] else None,
-        "cooler": _temperature_margin(design, -1.0) if hover["windows_rad_s"] else None,
+        "warmer": temperature_margin(design, +1.0) if hover["windows_rad_s"] else None,
+        "cooler": temperature_margin(design, -1.0) if hover["windows_rad_s"] else None,
     }
     say("finite-size top magnet")
-    doc.update(_finite_size(design, hover))  # finite_magnet, and finite_size (summary)
+    doc.update(finite_size_report(design, hover))  # finite_magnet, and finite_size (summary)
     if design.tilt and not hover["windows_rad_s"]:
         doc["tilt"] = {
             "closing_tilt_deg": None,
@@ -1784,7 +1956,7 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
     )
 
     s: Scales = hover["scales"]
-    to_g = _grams_per_m0(s)
+    to_g = grams_per_m0(s)
     speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)  # in sqrt(g R)
     react = s.from_si(Quantity.TIME, REACTION_TIME_S)
     info: dict[str, Any] = {
@@ -1860,7 +2032,7 @@ def launch_inputs(design: Design) -> LaunchInputs:
     """The design's base and top in the paper's units, for :mod:`hovertop.launch`."""
     from hovertop.launch import CoaxialLoop, CoaxialLoops
 
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     s: Scales = hover["scales"]
     members = _base_members(design)
     loops = None
@@ -1882,16 +2054,29 @@ def launch_inputs(design: Design) -> LaunchInputs:
         top=hover["top"],
         height=hover["height"],
         scales=s,
-        mass_window=_mass_window_near(
+        mass_window=mass_window_near(
             hover["source"], FixedInertia(hover["top"]), hover["top"].mass
         ),
         spin_window=(windows[0][0] / s.omega0, windows[0][1] / s.omega0) if windows else None,
     )
 
 
-def _below_trap_masked(branch: np.ndarray, windows: np.ndarray) -> np.ndarray:
+def below_trap_masked(branch: np.ndarray, windows: np.ndarray) -> np.ndarray:
     """``branch`` with NaN at heights below the first one that has a window: at the vertical
-    stability limit itself (H'' = 0) Eq. (17)'s maximum degenerates (a spurious ~1e25)."""
+    stability limit itself (H'' = 0) Eq. (17)'s maximum degenerates (a spurious ~1e25).
+
+    Parameters
+    ----------
+    branch : ndarray, shape (n,)
+        A branch of the stability region over n heights, in the caller's spin unit.
+    windows : ndarray, shape (n, ...)
+        The windows at those heights (NaN where none), any unit.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        A copy, NaN below the first height with a window (``branch`` itself if none has).
+    """
     has_window = np.any(np.isfinite(windows.reshape(len(branch), -1)), axis=1)
     if not has_window.any():
         return branch
@@ -1917,11 +2102,11 @@ def region_si(report: DesignReport, n: int = 600) -> dict[str, np.ndarray]:
     rpm = rad_per_s_to_rpm(s.omega0)
     return {
         "height_mm": heights * s.length_m * 1e3,
-        "mass_g": reg.masses * _grams_per_m0(s),
+        "mass_g": reg.masses * grams_per_m0(s),
         "windows_rpm": reg.windows * rpm,
         "min1_rpm": reg.branches.min1 * rpm,
         "min2_rpm": reg.branches.min2 * rpm,
-        "max_rpm": _below_trap_masked(reg.branches.max, reg.windows) * rpm,
+        "max_rpm": below_trap_masked(reg.branches.max, reg.windows) * rpm,
     }
 
 
@@ -1944,3 +2129,18 @@ def mode_curves_si(report: DesignReport) -> dict[str, np.ndarray] | None:
         "windows_rpm": np.array(report.doc["spin_window_rpm"], dtype=float).reshape(-1, 2),
         "height_mm": np.array(hover["height"] * s.length_m * 1e3),
     }
+
+
+# The old private names, kept while branches written against them (design's speed and the
+# studies' work edit these functions) merge; new code uses the public names.
+_design = design_from_table
+_scales = design_scales
+_dimensionless_top = dimensionless_top
+_grams_per_m0 = grams_per_m0
+_hover = hover_analysis
+_scaled_base = scaled_base
+_finite_size = finite_size_report
+_mass_window_near = mass_window_near
+_ballast_advice = ballast_advice
+_temperature_margin = temperature_margin
+_below_trap_masked = below_trap_masked

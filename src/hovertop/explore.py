@@ -282,9 +282,9 @@ def _resized(base: Any, factor: float) -> Any:
 
 
 def _scaled_field(base: Any, factor: float) -> Any:
-    from hovertop.design import _scaled_base
+    from hovertop.design import scaled_base
 
-    return base if factor == 1.0 else _scaled_base(base, factor)
+    return base if factor == 1.0 else scaled_base(base, factor)
 
 
 def tuned_design(design: Design, knobs: DesignKnobs) -> Design:
@@ -416,14 +416,14 @@ def _hover_roots(source: Any, mass: float, moment: float) -> FloatArray:
 
 
 def _quick_hover(design: Design) -> dict[str, Any]:
-    """The hover of :func:`hovertop.design._hover` (height, windows, scales, source, top),
-    found with :func:`_hover_roots`; where the top does not hover, ``_hover`` itself is called
-    for its explanation (it raises)."""
-    from hovertop.design import _dimensionless_top, _hover, _scales
+    """The hover of :func:`hovertop.design.hover_analysis` (height, windows, scales, source,
+    top), found with :func:`_hover_roots`; where the top does not hover, ``hover_analysis``
+    itself is called for its explanation (it raises)."""
+    from hovertop.design import design_scales, dimensionless_top, hover_analysis
 
-    s = _scales(design)
+    s = design_scales(design)
     source = design.base.in_paper_units(s)
-    t = _dimensionless_top(design.top, s)
+    t = dimensionless_top(design.top, s)
     roots = _hover_roots(source, t.mass, t.moment)
     if roots.size:
         H, _, d2H = source.axial_derivatives(roots, 2)
@@ -431,7 +431,7 @@ def _quick_hover(design: Design) -> dict[str, Any]:
     else:
         stable = roots
     if not stable.size:
-        return _hover(design, design.base, design.top)  # raises with the reason and remedy
+        return hover_analysis(design, design.base, design.top)  # raises with the reason and remedy
     h = float(stable[0])  # the lowest stable height with a spin window, else the lowest
     for candidate in stable:
         if spin_windows(t, source.axial_field(float(candidate))):
@@ -456,7 +456,7 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
     HovertopError
         Where the tuned top does not hover (the message says why and what to change).
     """
-    from hovertop.design import _below_trap_masked
+    from hovertop.design import below_trap_masked
 
     start = time.perf_counter()
     tuned = tuned_design(design, knobs or DesignKnobs())
@@ -474,7 +474,7 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
         "windows_rpm": reg.windows * rpm,
         "min1_rpm": reg.branches.min1 * rpm,
         "min2_rpm": reg.branches.min2 * rpm,
-        "max_rpm": _below_trap_masked(reg.branches.max, reg.windows) * rpm,
+        "max_rpm": below_trap_masked(reg.branches.max, reg.windows) * rpm,
     }
     grid = _grid_mass_window(reg.masses, reg.windows)
     curve = spin_of_frequency(secular_coefficients(t, source.axial_field(h0)), _OMEGA_GRID)

@@ -91,7 +91,7 @@ OBJECTIVES: dict[str, Objective] = {
 
 #: Objectives that need a module other helpers add; without it the study stops with this.
 _NEEDS_MODULE = {"capture_probability": "hovertop.launch"}
-_MARGIN_CAP_K = 200.0  # design._temperature_margin reports None beyond 200 K: counted as 200
+_MARGIN_CAP_K = 200.0  # design.temperature_margin reports None beyond 200 K: counted as 200
 
 _OPTIMISE_KEYS = (
     "objectives",
@@ -412,17 +412,17 @@ def _set(doc: dict[str, Any], path: tuple[str | int, ...], value: float) -> None
 
 
 def _load(doc: dict[str, Any]) -> Any:
-    from hovertop.design import _design
+    from hovertop.design import design_from_table
 
-    return _design(doc, Path("study.toml"))
+    return design_from_table(doc, Path("study.toml"))
 
 
 def _paper_top(design: Any) -> tuple[Any, Any, Any]:
     """(scales, source, top) of a design in the paper's units."""
-    from hovertop.design import _dimensionless_top, _scales
+    from hovertop.design import design_scales, dimensionless_top
 
-    s = _scales(design)
-    return s, design.base.in_paper_units(s), _dimensionless_top(design.top, s)
+    s = design_scales(design)
+    return s, design.base.in_paper_units(s), dimensionless_top(design.top, s)
 
 
 def _ballast(doc: dict[str, Any], part_name: str | None) -> dict[str, Any] | None:
@@ -463,7 +463,7 @@ class NoBallastError(HovertopError, ValueError):
 def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> tuple[Any, Any]:
     """The design with the study's mass rule applied (``doc`` edited in place), and the mass
     window (m0, at the final inertia to 0.1 % of its width) where the rule computed one."""
-    from hovertop.design import _grams_per_m0, _mass_window_near
+    from hovertop.design import grams_per_m0, mass_window_near
     from hovertop.equilibrium import equilibrium_mass
     from hovertop.region import FixedInertia
 
@@ -472,7 +472,7 @@ def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> tuple[Any, Any]:
         h_m = task.params.get("optimise.hover_height_m", task.hover_height_m)
         assert h_m is not None
         s, source, t = _paper_top(design)
-        target = equilibrium_mass(source, h_m / s.length_m, t.moment) * _grams_per_m0(s)
+        target = equilibrium_mass(source, h_m / s.length_m, t.moment) * grams_per_m0(s)
         if not target > 0:
             raise NoBallastError(f"the base lifts nothing at {h_m * 1e3:.4g} mm")
         _set_mass(doc, task, target, design)
@@ -482,25 +482,25 @@ def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> tuple[Any, Any]:
         previous = None
         for _ in range(4):  # the ballast changes the inertia, the inertia the window: iterate
             s, source, t = _paper_top(design)
-            window = _mass_window_near(source, FixedInertia(t), t.mass)
+            window = mass_window_near(source, FixedInertia(t), t.mass)
             middle = 0.5 * (window.lower + window.upper)
             if previous is not None and abs(middle - previous) < 1e-3 * (
                 window.upper - window.lower
             ):
                 break  # the inertia's change no longer moves the window
             previous = middle
-            _set_mass(doc, task, middle * _grams_per_m0(s), design)
+            _set_mass(doc, task, middle * grams_per_m0(s), design)
             design = _load(doc)
     return design, window
 
 
 def _objective_values(design: Any, objectives: Sequence[str], window: Any = None) -> dict[str, Any]:
     """Every objective of ``design`` from the on-axis theory (SI units), plus hover facts."""
-    from hovertop.design import _grams_per_m0, _hover, _mass_window_near, _temperature_margin
+    from hovertop.design import grams_per_m0, hover_analysis, mass_window_near, temperature_margin
     from hovertop.region import FixedInertia
     from hovertop.units import rad_per_s_to_rpm
 
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     s = hover["scales"]
     out: dict[str, Any] = {
         "top_mass_g": design.top.mass_kg * 1e3,
@@ -535,15 +535,15 @@ def _objective_values(design: Any, objectives: Sequence[str], window: Any = None
         out["spin_window_ratio"] = hi / lo
     if {"mass_tolerance_percent", "mass_tolerance_g"} & set(objectives):
         t = hover["top"]
-        mw = window or _mass_window_near(hover["source"], FixedInertia(t), t.mass)
+        mw = window or mass_window_near(hover["source"], FixedInertia(t), t.mass)
         out["mass_tolerance_percent"] = mw.tolerance_percent
-        out["mass_tolerance_g"] = (mw.upper - mw.lower) * _grams_per_m0(s)
-        out["mass_window_g"] = [mw.lower * _grams_per_m0(s), mw.upper * _grams_per_m0(s)]
+        out["mass_tolerance_g"] = (mw.upper - mw.lower) * grams_per_m0(s)
+        out["mass_window_g"] = [mw.lower * grams_per_m0(s), mw.upper * grams_per_m0(s)]
     if {"temperature_margin_K", "temperature_margin_warmer_K", "temperature_margin_cooler_K"} & set(
         objectives
     ):
-        warm = _temperature_margin(design, +1.0)
-        cool = _temperature_margin(design, -1.0)
+        warm = temperature_margin(design, +1.0)
+        cool = temperature_margin(design, -1.0)
         out["temperature_margin_warmer_K"] = _MARGIN_CAP_K if warm is None else warm
         out["temperature_margin_cooler_K"] = _MARGIN_CAP_K if cool is None else cool
         out["temperature_margin_K"] = min(
@@ -653,11 +653,12 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     where a mass objective is asked, its mass window at fixed inertia: each mass is judged
     stable if some spin across the on-axis window at that mass is linearly stable, and both
     edges are bisected to 0.02 % of the mass. ``finite_magnet``: for a top of parts, the
-    finite-magnet model's hover, window and mass tolerance (:func:`hovertop.design._finite_size`).
+    finite-magnet model's hover, window and mass tolerance
+    (:func:`hovertop.design.finite_size_report`).
     """
     from dataclasses import replace
 
-    from hovertop.design import _finite_size, _grams_per_m0, _hover, _mass_window_near
+    from hovertop.design import finite_size_report, grams_per_m0, hover_analysis, mass_window_near
     from hovertop.dynamics import System
     from hovertop.equilibrium import equilibrium_heights
     from hovertop.linearize import full_equilibrium, numerical_spin_windows
@@ -666,7 +667,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     from hovertop.units import rad_per_s_to_rpm
 
     design = _load(copy.deepcopy(doc))
-    hover = _hover(design, design.base, design.top)
+    hover = hover_analysis(design, design.base, design.top)
     s, source, t = hover["scales"], hover["source"], hover["top"]
     w0 = s.omega0
     out: dict[str, Any] = {"model": "six-degree-of-freedom linearisation (hovertop.linearize)"}
@@ -681,7 +682,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     ]
     out["equilibrium_height_m"] = eq.height * s.length_m
     if {"mass_tolerance_percent", "mass_tolerance_g"} & set(objectives):
-        mw = _mass_window_near(source, FixedInertia(t), t.mass)
+        mw = mass_window_near(source, FixedInertia(t), t.mass)
 
         def stable(mass: float) -> bool:
             top_m = replace(t, mass=mass)
@@ -715,7 +716,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
         if stable(middle):
             lo = edge(middle, mw.lower - 0.2 * width)
             hi = edge(middle, mw.upper + 0.2 * width)
-            g = _grams_per_m0(s)
+            g = grams_per_m0(s)
             out["mass_window_g"] = [lo * g, hi * g]
             out["mass_tolerance_percent"] = 100.0 * (hi - lo) / hi
             out["mass_tolerance_g"] = (hi - lo) * g
@@ -723,7 +724,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
             out["mass_window_g"] = None
             out["mass_tolerance_percent"] = 0.0
             out["mass_tolerance_g"] = 0.0
-    finite = _finite_size(design, hover)["finite_magnet"]
+    finite = finite_size_report(design, hover)["finite_magnet"]
     if finite is not None:
         out["finite_magnet"] = {
             k: finite.get(k)
