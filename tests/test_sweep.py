@@ -359,7 +359,7 @@ def test_design_keys_as_parameters() -> None:
         parse_spec({"sweep": {"command": "design", "fixed": {"top.mass_g": 1.0}}})
 
 
-@pytest.mark.slow
+# not marked slow (9 s): the only end-to-end check of a design sweep, so it stays in the run
 def test_design_sweep_over_top_mass(tmp_path: Path) -> None:
     spec = parse_spec(
         {
