@@ -9,6 +9,7 @@ div H = 0 and curl H = 0 that every source-free field obeys, and the reference f
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -78,15 +79,16 @@ def _relative_errors(
     )
 
 
+#: The SI specs of the sources below (their magpylib twins are the independent reference).
+SPECS: dict[str, Any] = {
+    "coil": CircularCoil(radius_m=0.05, current_A=-1400.0, z_m=0.0),
+    "disk": CylinderMagnet(radius_m=0.05, thickness_m=0.02, polarization_T=-0.38, z_center_m=-0.01),
+    "ring": RING,
+    "dipole-ring": DipoleRing(count=6, radius_m=0.03, moment_Am2=-2.0, z_m=-0.01),
+}
+
 SOURCES = {
-    "coil": CircularCoil(radius_m=0.05, current_A=-1400.0, z_m=0.0).in_paper_units(SCALES),
-    "disk": CylinderMagnet(
-        radius_m=0.05, thickness_m=0.02, polarization_T=-0.38, z_center_m=-0.01
-    ).in_paper_units(SCALES),
-    "ring": RING.in_paper_units(SCALES),
-    "dipole-ring": DipoleRing(count=6, radius_m=0.03, moment_Am2=-2.0, z_m=-0.01).in_paper_units(
-        SCALES
-    ),
+    **{name: spec.in_paper_units(SCALES) for name, spec in SPECS.items()},
     "dipole": PointDipole(moment=-3.0),
     "loop": CurrentLoop(radius=0.8, center_field=-1.3),
     "mixed": Superposition(
@@ -118,7 +120,7 @@ def test_table_matches_magpylib(name: str) -> None:
     source = SOURCES[name]
     pts = _points(seed=5)
     H, _G = compiled_field(source, pts)
-    B = source.source.to_magpylib().getB(pts * SCALES.length_m) / SCALES.field_T
+    B = SPECS[name].to_magpylib().getB(pts * SCALES.length_m) / SCALES.field_T
     err = np.max(np.linalg.norm(H - B, axis=1) / np.linalg.norm(B, axis=1))
     assert err < MAGPYLIB_RTOL
 

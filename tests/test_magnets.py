@@ -53,6 +53,7 @@ from hovertop.fields.magnets import (
     CuboidMagnet,
     CylinderMagnet,
     DipoleRing,
+    MagnetizedCylinder,
     MagpylibSource,
     _cylinder_elliptic,
     coil_cylindrical_field,
@@ -775,15 +776,14 @@ def test_tilted_composition_and_axis_rotation() -> None:
 def test_paper_units_round_trip() -> None:
     scales = Scales(length_m=0.03, field_T=0.25, moment_Am2=0.6)
     view = CYL.in_paper_units(scales)
-    assert isinstance(view, InPaperUnits)
+    # the spec converts into the one paper-units family; InPaperUnits is the same source
+    assert isinstance(view, MagnetizedCylinder)
     pts_m = sample(CASES[0], 50, CLEARANCE, seed=11)
     x = pts_m / 0.03
-    np.testing.assert_allclose(
-        view.field(x) * 0.25, CYL.field_si(pts_m), rtol=UNITS_RTOL, atol=1e-18
-    )
-    np.testing.assert_allclose(
-        view.gradient(x) * 0.25 / 0.03, CYL.gradient_si(pts_m), rtol=UNITS_RTOL, atol=1e-16
-    )
+    np.testing.assert_array_equal(InPaperUnits(CYL, scales).field(x), view.field(x))
+    # relative to |B| and |G| per point: a near-zero component carries the rounding of the rest
+    assert np.max(rel_norm(view.field(x) * 0.25, CYL.field_si(pts_m))) < UNITS_RTOL
+    assert np.max(rel_norm(view.gradient(x) * 0.25 / 0.03, CYL.gradient_si(pts_m))) < UNITS_RTOL
     B, G = view.field_and_gradient(x)
     np.testing.assert_array_equal(B, view.field(x))
     np.testing.assert_array_equal(G, view.gradient(x))

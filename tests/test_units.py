@@ -112,6 +112,7 @@ def test_every_quantity_has_its_si_unit() -> None:
         "TORQUE": "N m",
         "ANGULAR_MOMENTUM": "kg m^2/s",
         "RATE": "1/s",
+        "SOURCE_DIPOLE": "T m^3",
     }
     assert {q.name: q.value for q in Quantity} == expected
 
@@ -148,6 +149,7 @@ def test_exact_unit_system_by_hand() -> None:
         Quantity.TORQUE: 0.1,  # m0 g R
         Quantity.ANGULAR_MOMENTUM: 1e-2,  # m0 R^2 omega0
         Quantity.RATE: 10.0,  # omega0
+        Quantity.SOURCE_DIPOLE: 5e-5,  # B0 R^3 (mu0 m of a base's dipole)
     }
     for kind, value in by_hand.items():
         assert _close(s.factor(kind), value, HAND_RTOL), kind
@@ -197,6 +199,7 @@ def test_factors_obey_dimensional_analysis(scales: Scales) -> None:
         (f(Quantity.ENERGY), f(Quantity.MOMENT) * f(Quantity.FIELD)),  # mu B0 = m0 g R
         (f(Quantity.FIELD_GRADIENT), f(Quantity.FIELD) / L),
         (f(Quantity.FIELD_CURVATURE), f(Quantity.FIELD) / (L * L)),
+        (f(Quantity.SOURCE_DIPOLE), f(Quantity.FIELD) * L**3),  # dipole field ~ mu0 m / r^3
         (f(Quantity.FORCE), f(Quantity.MOMENT) * f(Quantity.FIELD_GRADIENT)),  # mu H' = m g
         (M * scales.gravity_m_s2, f(Quantity.FORCE)),
     ]

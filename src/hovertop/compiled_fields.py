@@ -5,20 +5,25 @@ compiled kernel :func:`field_gradient` sums the primitives' fields and gradients
 The table is plain data, apart from any integrator: the fast flights of
 :mod:`hovertop.fastpath`, the statics and the linearisation (:mod:`hovertop.linearize`) and
 anyone else can evaluate it. Everything is in the paper's units (lengths in R, fields in H0,
-gradients in H0/R); SI sources are converted at the edge, by :class:`InPaperUnits` (whose
-factors come from :mod:`hovertop.units`).
+gradients in H0/R), and the table is read from the one family of paper-units sources
+(:mod:`hovertop.fields`): an SI spec is converted at the edge first
+(``spec.in_paper_units(scales)``, every factor from :mod:`hovertop.units`); nothing here
+converts units.
 
 Primitives (column ``KIND`` of a row):
 
-- ``LOOP``: a horizontal current loop (the paper's base, Eq. 18), or a :class:`CircularCoil`;
-- ``CYLINDER``: a uniformly, axially magnetised cylinder (closed form of Derby & Olbert off
-  the axis, the on-axis series near it); a ring magnet is the outer cylinder minus the inner;
+- ``LOOP``: a horizontal current loop, :class:`CurrentLoop` (the paper's base, Eq. 18; a
+  ``CircularCoil`` in paper units);
+- ``CYLINDER``: a uniformly, axially magnetised cylinder, :class:`MagnetizedCylinder` (closed
+  form of Derby & Olbert off the axis, the on-axis series near it; a ``CylinderMagnet``); a
+  ring magnet is the outer cylinder minus the inner;
 - ``DIPOLE``: a point dipole along z at any position (a :class:`PointDipole`, or each dipole
-  of a :class:`DipoleRing`, which is therefore exact, not its axisymmetric limit);
+  of a :class:`DipoleCircle`, a ``DipoleRing`` in paper units, which is therefore exact, not
+  its axisymmetric limit);
 - ``PROFILE``: any axisymmetric base through its on-axis profile: a Chebyshev expansion of
   H_z(z) on an interval with the near-axis series through a stated order
-  (:class:`AxialProfile`, e.g. a fitted Hall-probe table; or :func:`profile_row` of any source
-  with ``axial_derivatives``).
+  (:class:`OnAxisProfile`, an ``AxialProfile`` in paper units, e.g. a fitted Hall-probe table;
+  or :func:`profile_row` of any source with ``axial_derivatives``).
 
 Superpositions are several rows. Tilted and non-axisymmetric sources (a cuboid plate, a
 magpylib object) have no table: :func:`field_table` raises :class:`NotCompilableError`,
@@ -70,12 +75,12 @@ from numpy.typing import ArrayLike
 from hovertop._validation import FloatArray, require_points, require_positive, require_real
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
-from hovertop.fields.composite import InPaperUnits, Superposition
+from hovertop.fields.composite import Superposition
 from hovertop.fields.dipole import PointDipole
+from hovertop.fields.edge import InPaperUnits
 from hovertop.fields.loop import CurrentLoop
-from hovertop.fields.magnets import MU_0, CircularCoil, CylinderMagnet, DipoleRing
-from hovertop.fields.profile import AxialProfile
-from hovertop.units import Quantity
+from hovertop.fields.magnets import DipoleCircle, MagnetizedCylinder
+from hovertop.fields.profile import AxialProfile, OnAxisProfile
 
 __all__ = [
     "CYLINDER",
@@ -724,11 +729,12 @@ _NOT_LOOPS = (
 )
 
 _NOT_COMPILABLE = (
-    "{got} has no compiled form (compiled: CurrentLoop, CircularCoil, CylinderMagnet and ring "
-    "magnets, PointDipole, DipoleRing, AxialProfile, loops given by radius/center_field/z0, "
-    "and superpositions of these, SI ones through InPaperUnits; tilted or non-axisymmetric "
-    'sources are not). Use method="reference" (scipy on hovertop.dynamics.rhs), which '
-    "evaluates the source itself."
+    "{got} has no compiled form (compiled, in the paper's units: CurrentLoop, "
+    "MagnetizedCylinder and rings, PointDipole, DipoleCircle, OnAxisProfile, loops given by "
+    "radius/center_field/z0, and superpositions of these, i.e. CircularCoil, CylinderMagnet, "
+    "DipoleRing and AxialProfile converted by in_paper_units(scales); tilted or "
+    "non-axisymmetric sources are not). Use method=\"reference\" (scipy on "
+    "hovertop.dynamics.rhs), which evaluates the source itself."
 )
 
 
@@ -742,44 +748,23 @@ def _row(kind: int, strength: float, z0: float, a: float, h: float = 0.0) -> Flo
     return row
 
 
-def _si_rows(source: object, length_m: float, field_T: float) -> list[FloatArray]:
-    """Rows in paper units of an SI source (lengths divided by length_m, fields by field_T)."""
-    L, B = length_m, field_T
-    if isinstance(source, CircularCoil):
-        return [_row(LOOP, source.center_field_T / B, source.z_m / L, source.radius_m / L)]
-    if isinstance(source, CylinderMagnet):
-        return [
-            _row(
-                CYLINDER,
-                sign * source.polarization_T / B,
-                source.z_center_m / L,
-                radius / L,
-                0.5 * source.thickness_m / L,
-            )
-            for radius, sign in source._radii()
-        ]
-    if isinstance(source, DipoleRing):
-        strength = MU_0 * source.moment_Am2 / (4.0 * math.pi) / (B * L**3)
-        rows = []
-        for position in source.positions_m:
-            row = _row(DIPOLE, strength, float(position[2]) / L, 0.0)
-            row[2] = float(position[0]) / L
-            row[3] = float(position[1]) / L
-            rows.append(row)
-        return rows
-    if isinstance(source, AxialProfile):
-        coeffs = np.asarray(source.coefficients) / B
-        return [
-            _profile_from_coefficients(
-                coeffs,
-                0.5 * (source.z_min_m + source.z_max_m) / L,
-                0.5 * (source.z_max_m - source.z_min_m) / L,
-                source.series_order,
-            )
-        ]
-    if isinstance(source, Superposition):
-        return [r for member in source.sources for r in _si_rows(member, L, B)]
-    raise NotCompilableError(_NOT_COMPILABLE.format(got=_describe(source)))
+def _cylinder_rows(source: MagnetizedCylinder) -> list[FloatArray]:
+    h = 0.5 * source.thickness
+    return [
+        _row(CYLINDER, sign * source.polarization, source.z_center, radius, h)
+        for radius, sign in source._radii()
+    ]
+
+
+def _circle_rows(source: DipoleCircle) -> list[FloatArray]:
+    strength = source.moment / (4.0 * math.pi)
+    rows = []
+    for x, y, z in source.positions.tolist():
+        row = _row(DIPOLE, strength, z, 0.0)
+        row[2] = x
+        row[3] = y
+        rows.append(row)
+    return rows
 
 
 def _profile_from_coefficients(
@@ -857,15 +842,25 @@ def _paper_rows(source: object) -> list[FloatArray]:
     if isinstance(source, CompiledSource):
         return list(source.table)
     if isinstance(source, CurrentLoop):
-        return [_row(LOOP, source.center_field, 0.0, source.radius)]
+        return [_row(LOOP, source.center_field, source.z0, source.radius)]
     if isinstance(source, PointDipole):
         return [_row(DIPOLE, source.moment / (4.0 * math.pi), 0.0, 0.0)]
-    if isinstance(source, InPaperUnits):
-        scales = source.scales
-        return _si_rows(
-            source.source, scales.factor(Quantity.LENGTH), scales.factor(Quantity.FIELD)
-        )
-    if isinstance(source, Superposition) or hasattr(source, "sources"):
+    if isinstance(source, MagnetizedCylinder):
+        return _cylinder_rows(source)
+    if isinstance(source, DipoleCircle):
+        return _circle_rows(source)
+    if isinstance(source, OnAxisProfile):
+        center = 0.5 * (source.z_min + source.z_max)
+        half_width = 0.5 * (source.z_max - source.z_min)
+        coeffs = np.asarray(source.coefficients)
+        return [_profile_from_coefficients(coeffs, center, half_width, source.series_order)]
+    if isinstance(source, InPaperUnits) and source.paper is not None:
+        return _paper_rows(source.paper)
+    if isinstance(source, Superposition):
+        if source._si:  # an SI spec: it has no paper-units table until converted
+            raise NotCompilableError(_NOT_COMPILABLE.format(got=_describe(source)))
+        return [r for member in source.sources for r in _paper_rows(member)]
+    if hasattr(source, "sources"):
         return [r for member in source.sources for r in _paper_rows(member)]
     if hasattr(source, "loops"):
         return [_row(LOOP, c, z0, a) for a, z0, c in (_loop_row(item) for item in source.loops)]
@@ -878,12 +873,13 @@ def field_table(source: object) -> FloatArray:
     Parameters
     ----------
     source : field source
-        A :class:`CurrentLoop`, :class:`PointDipole`, an SI source seen through
-        :class:`InPaperUnits` (``source.in_paper_units(scales)``: a :class:`CircularCoil`,
-        :class:`CylinderMagnet` or ring, :class:`DipoleRing`, :class:`AxialProfile`, or a
-        :class:`Superposition` of them), a :class:`Superposition` of these, an object with a
-        ``loops`` sequence (``radius``, ``center_field``, optional ``z0``; see
-        :func:`loop_table`), or a :class:`CompiledSource`.
+        A paper-units :class:`CurrentLoop`, :class:`PointDipole`, :class:`MagnetizedCylinder`
+        (or ring), :class:`DipoleCircle` or :class:`OnAxisProfile` (what
+        ``spec.in_paper_units(scales)`` gives for a ``CircularCoil``, ``CylinderMagnet``,
+        ``DipoleRing``, ``AxialProfile``), an :class:`InPaperUnits` view of one, a
+        :class:`Superposition` of these, an object with a ``loops`` sequence (``radius``,
+        ``center_field``, optional ``z0``; see :func:`loop_table`), or a
+        :class:`CompiledSource`.
 
     Returns
     -------
@@ -955,7 +951,7 @@ def loop_table(source: object) -> FloatArray:
 
 def _collect_loops(source: object, rows: list[tuple[float, float, float]]) -> None:
     if isinstance(source, CurrentLoop):
-        rows.append((source.radius, 0.0, source.center_field))
+        rows.append((source.radius, source.z0, source.center_field))
     elif hasattr(source, "sources"):
         for member in source.sources:
             _collect_loops(member, rows)
@@ -969,7 +965,7 @@ def _collect_loops(source: object, rows: list[tuple[float, float, float]]) -> No
 def _loop_row(item: object) -> tuple[float, float, float]:
     """(radius, z0, center_field) of one element of a ``loops`` sequence."""
     if isinstance(item, CurrentLoop):
-        return item.radius, 0.0, item.center_field
+        return item.radius, item.z0, item.center_field
     try:
         radius = require_positive("radius", getattr(item, "radius"), "R")  # noqa: B009
         center = float(getattr(item, "center_field"))  # noqa: B009

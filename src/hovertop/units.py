@@ -5,6 +5,12 @@ sqrt(R/g), frequencies in omega0 = sqrt(g/R), fields in H0 (here a flux density 
 that mu B0 is an energy in joules with mu in A m^2), masses in m0 = mu B0/(g R) and moments of
 inertia in m0 R^2. A :class:`Scales` object holds R, B0, mu and g and converts with a table of
 factors; nothing else in hovertop multiplies by g or R.
+
+Field sources follow the same rule: a real magnet is an SI spec (metres, tesla) whose
+``in_paper_units(scales)`` builds the one family of sources in the paper's units, with every
+length, field and source moment converted here (``from_si``); its own SI methods evaluate that
+source in :data:`SI_UNITS` (R = 1 m, B0 = 1 T, where every factor is exactly 1) and convert the
+result back with ``to_si`` and :meth:`Scales.axial_derivatives_to_si`.
 """
 
 from __future__ import annotations
@@ -12,15 +18,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
+from typing import overload
 
+import numpy as np
 from scipy import constants
 
-from hovertop._validation import require_positive
+from hovertop._validation import FloatArray, require_positive
 
 #: Standard gravity g_n, m/s^2 (scipy.constants.g).
 STANDARD_GRAVITY: float = constants.g
 
-__all__ = ["STANDARD_GRAVITY", "Quantity", "Scales", "rad_per_s_to_rpm", "rpm_to_rad_per_s"]
+__all__ = [
+    "SI_UNITS",
+    "STANDARD_GRAVITY",
+    "Quantity",
+    "Scales",
+    "rad_per_s_to_rpm",
+    "rpm_to_rad_per_s",
+]
 
 
 class Quantity(Enum):
@@ -40,6 +55,9 @@ class Quantity(Enum):
     TORQUE = "N m"
     ANGULAR_MOMENTUM = "kg m^2/s"
     RATE = "1/s"
+    #: mu0 m of a field source's dipole moment m (a base, not the top): one paper unit is
+    #: B0 R^3 (the paper's dipole field is m (3 cos^2 - 1) / (4 pi r^3) in H0 = B0).
+    SOURCE_DIPOLE = "T m^3"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -98,6 +116,7 @@ class Scales:
             Quantity.TORQUE: m0 * self.gravity_m_s2 * R,
             Quantity.ANGULAR_MOMENTUM: m0 * R * R * w0,
             Quantity.RATE: w0,
+            Quantity.SOURCE_DIPOLE: B0 * R**3,
         }
         return table[kind]
 
@@ -122,13 +141,33 @@ class Scales:
         m0 = require_positive("mass_unit_kg", mass_unit_kg, "kg")
         return cls(length_m=R, field_T=m0 * STANDARD_GRAVITY * R, moment_Am2=1.0)
 
-    def to_si(self, kind: Quantity, value: float) -> float:
-        """Dimensionless ``value`` of ``kind`` in SI (unit ``kind.value``)."""
+    @overload
+    def to_si(self, kind: Quantity, value: float) -> float: ...
+    @overload
+    def to_si(self, kind: Quantity, value: FloatArray) -> FloatArray: ...
+    def to_si(self, kind: Quantity, value: float | FloatArray) -> float | FloatArray:
+        """Dimensionless ``value`` of ``kind`` in SI (unit ``kind.value``); a float or an array."""
         return value * self.factor(kind)
 
-    def from_si(self, kind: Quantity, value: float) -> float:
-        """SI ``value`` (unit ``kind.value``) of ``kind`` in the paper's units."""
+    @overload
+    def from_si(self, kind: Quantity, value: float) -> float: ...
+    @overload
+    def from_si(self, kind: Quantity, value: FloatArray) -> FloatArray: ...
+    def from_si(self, kind: Quantity, value: float | FloatArray) -> float | FloatArray:
+        """SI ``value`` (unit ``kind.value``) of ``kind`` in the paper's units; float or array."""
         return value / self.factor(kind)
+
+    def axial_derivatives_to_si(self, derivatives: FloatArray) -> FloatArray:
+        """On-axis ``d^k H_z/dz^k`` (rows k = 0..K, units of H0/R^k) in T/m^k."""
+        k = np.arange(derivatives.shape[0])
+        unit = self.factor(Quantity.FIELD) / self.factor(Quantity.LENGTH) ** k
+        return np.asarray(derivatives * unit[:, np.newaxis], dtype=np.float64)
+
+    def axial_derivatives_from_si(self, derivatives: FloatArray) -> FloatArray:
+        """On-axis ``d^k B_z/dz^k`` (rows k = 0..K, T/m^k) in units of H0/R^k."""
+        k = np.arange(derivatives.shape[0])
+        unit = self.factor(Quantity.FIELD) / self.factor(Quantity.LENGTH) ** k
+        return np.asarray(derivatives / unit[:, np.newaxis], dtype=np.float64)
 
 
 def rad_per_s_to_rpm(omega: float) -> float:
@@ -139,3 +178,8 @@ def rad_per_s_to_rpm(omega: float) -> float:
 def rpm_to_rad_per_s(rpm: float) -> float:
     """Revolutions per minute to rad/s."""
     return rpm * 2.0 * math.pi / 60.0
+
+
+#: The SI unit system as a :class:`Scales`: R = 1 m, B0 = 1 T, mu = 1 A m^2 (every field-source
+#: factor is exactly 1.0, so a paper-units source built in it computes SI values bit for bit).
+SI_UNITS = Scales(length_m=1.0, field_T=1.0, moment_Am2=1.0)

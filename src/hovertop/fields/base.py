@@ -13,13 +13,16 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hovertop._validation import FloatArray, require_real
+from hovertop._validation import FloatArray, require_finite_array, require_points, require_real
+from hovertop.errors import InvalidParameterError
 
 __all__ = [
     "AxialField",
+    "AxialKernelMethods",
     "AxisymmetricSource",
     "CylindricalField",
     "FieldSource",
+    "KernelMethods",
     "cartesian_field",
     "cartesian_gradient",
     "near_axis_field",
@@ -79,6 +82,60 @@ class AxisymmetricSource(FieldSource, Protocol):
     def axial_field(self, height: float) -> AxialField:
         """H, H', H'' at one height on the axis."""
         ...
+
+
+class KernelMethods:
+    """``field``, ``gradient``, ``field_and_gradient`` of a source from its ``_evaluate``.
+
+    Mixin (no state) of the paper-units sources: ``_evaluate(pts, want_field, want_gradient)``
+    returns the field (n, 3) in H0 and the gradient (n, 3, 3) in H0/R at validated points in R.
+    """
+
+    __slots__ = ()
+
+    def _evaluate(
+        self, pts: FloatArray, want_field: bool, want_gradient: bool
+    ) -> tuple[FloatArray, FloatArray]:
+        raise NotImplementedError
+
+    def field(self, points: ArrayLike) -> FloatArray:
+        """Field at ``points`` (shape (n, 3), units of R); shape (n, 3), units of H0."""
+        return self._evaluate(require_points("points", points, "R"), True, False)[0]
+
+    def gradient(self, points: ArrayLike) -> FloatArray:
+        """Gradient ``dH_i/dx_j`` at ``points`` (units of R); shape (n, 3, 3), units of H0/R."""
+        return self._evaluate(require_points("points", points, "R"), False, True)[1]
+
+    def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """``field`` and ``gradient`` from one pass of the kernel."""
+        return self._evaluate(require_points("points", points, "R"), True, True)
+
+
+class AxialKernelMethods(KernelMethods):
+    """:class:`KernelMethods` plus ``axial_derivatives``/``axial_field`` from ``_axial``.
+
+    ``_axial(z, order)`` returns ``d^k H_z/dz^k`` (H0/R^k), ``k = 0..order``, at validated
+    heights ``z`` (R) on the axis.
+    """
+
+    __slots__ = ()
+
+    def _axial(self, z: FloatArray, order: int) -> FloatArray:
+        raise NotImplementedError
+
+    def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
+        """On-axis ``d^k H_z/dz^k`` for ``k = 0..order``; shape (order + 1, n), units H0/R^k.
+
+        ``heights`` (shape (n,)) are in units of R, inside a magnet allowed.
+        """
+        if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 0:
+            raise InvalidParameterError(f"order must be an integer >= 0; got {order!r}.")
+        return self._axial(require_finite_array("heights", heights, "R").ravel(), int(order))
+
+    def axial_field(self, height: float) -> AxialField:
+        """H, H', H'' on the axis at ``height`` (units of R): the paper's Eq. (2) inputs."""
+        H, dH, d2H = self.axial_derivatives([require_real("height", height, "R")], 2)[:, 0]
+        return AxialField(H=float(H), dH=float(dH), d2H=float(d2H))
 
 
 @dataclass(frozen=True, slots=True)

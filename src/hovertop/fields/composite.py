@@ -1,22 +1,18 @@
-"""Sources built from other sources, and the bridge from SI sources to the paper's units.
+"""Sources built from other sources: sums (:class:`Superposition`) and tilts (:class:`Tilted`).
 
-Two families of field source exist in hovertop:
+hovertop has one family of field sources, in the paper's units
+(:class:`~hovertop.fields.base.FieldSource`: ``field(points)`` with points in R and fields in
+H0). Real magnets and coils are SI specs (:mod:`hovertop.fields.magnets`,
+:mod:`hovertop.fields.profile`) that convert into that family at the edge
+(:mod:`hovertop.fields.edge`, every factor from :mod:`hovertop.units`).
 
-* **dimensionless** sources (:class:`~hovertop.fields.base.FieldSource`): ``field(points)``
-  with points in units of R and fields in H0, as the paper writes them (``CurrentLoop``,
-  ``PointDipole``);
-* **SI** sources (:class:`SIFieldSource`): real magnets and coils described by their
-  dimensions in metres and polarisation in tesla, with ``field_si(points_m)`` returning the
-  flux density B in tesla (:mod:`hovertop.fields.magnets`, :mod:`hovertop.fields.profile`).
-
-The two families have different method names on purpose: a source in tesla cannot be handed
-by mistake to code that expects the paper's units. :class:`InPaperUnits` is the one bridge: it
-views an SI source in the paper's units of a :class:`~hovertop.units.Scales` (lengths in R,
-fields in B0), through ``Scales.factor`` only.
-
-:class:`Superposition` and :class:`Tilted` are unit-agnostic: they combine whatever their
-members compute, in the members' own units. They offer the SI methods when every member is an
-SI source and the dimensionless methods when every member is dimensionless.
+Both combinators are written once, in the paper's units: ``field``, ``gradient``,
+``field_and_gradient`` (and, for a sum of axisymmetric sources, ``axial_derivatives`` and
+``axial_field``). A sum or tilt of SI specs is itself an SI spec: its ``in_paper_units(scales)``
+is the sum or tilt of its members' paper-units sources, and its ``field_si``/``gradient_si``/...
+are the shared SI edge (that source evaluated in :data:`~hovertop.units.SI_UNITS`). The two
+families cannot be mixed in one sum (a source in tesla must not be handed by mistake to code
+that expects the paper's units): convert the SI members with ``in_paper_units(scales)`` first.
 """
 
 from __future__ import annotations
@@ -24,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -32,6 +28,15 @@ from numpy.typing import ArrayLike
 from hovertop._validation import FloatArray, require_finite_array, require_points, require_real
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField, AxisymmetricSource, FieldSource
+from hovertop.fields.edge import (
+    InPaperUnits,
+    SIAxisymmetricSource,
+    SIFieldSource,
+    _SIAxialMethods,
+    _SIMethods,
+    require_order,
+    to_paper_units,
+)
 from hovertop.units import Quantity, Scales
 
 __all__ = [
@@ -46,139 +51,27 @@ __all__ = [
 _ORTHOGONALITY_TOL = 1e-10
 
 
-@runtime_checkable
-class SIFieldSource(Protocol):
-    """A source in SI units: points in metres, flux density B in tesla, gradients in T/m."""
-
-    def field_si(self, points_m: ArrayLike) -> FloatArray:
-        """B at ``points_m`` (shape (n, 3), m); shape (n, 3), T."""
-        ...
-
-    def gradient_si(self, points_m: ArrayLike) -> FloatArray:
-        """``dB_i/dx_j`` at ``points_m`` (shape (n, 3), m); shape (n, 3, 3), T/m."""
-        ...
-
-    def field_and_gradient_si(self, points_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Both at once (one pass of the kernel): shapes (n, 3) in T and (n, 3, 3) in T/m."""
-        ...
-
-
-@runtime_checkable
-class SIAxisymmetricSource(SIFieldSource, Protocol):
-    """An SI source that gives the on-axis derivatives ``d^k B_z/dz^k`` (T/m^k)."""
-
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """``d^k B_z/dz^k`` at ``(0, 0, heights_m)`` for ``k = 0..order``; shape (order + 1, n)."""
-        ...
-
-
-def _require_order(order: Any) -> int:
-    if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 0:
-        raise InvalidParameterError(f"order must be an integer >= 0; got {order!r}.")
-    return int(order)
-
-
 def _name(source: object) -> str:
     return type(source).__name__
 
 
-# --------------------------------------------------------------------------------------------
-# SI -> paper units
-# --------------------------------------------------------------------------------------------
+def _family(source: object) -> str | None:
+    """"si", "paper" or None (not a field source) for a member of a combinator."""
+    if isinstance(source, Superposition | Tilted):
+        return "si" if source._si else "paper"
+    if isinstance(source, FieldSource):
+        return "paper"
+    if isinstance(source, SIFieldSource):
+        return "si"
+    return None
 
 
-@dataclass(frozen=True, slots=True)
-class InPaperUnits:
-    """An SI source seen in the paper's units: positions in R, fields in B0 (Scales).
-
-    Parameters
-    ----------
-    source : SIFieldSource
-        Any source with ``field_si``/``gradient_si`` (metres, tesla).
-    scales : Scales
-        The unit system: ``R = scales.length_m`` and ``B0 = scales.field_T``.
-
-    Notes
-    -----
-    ``field(x) = field_si(x R) / B0``, ``gradient(x) = gradient_si(x R) R / B0`` and
-    ``axial_derivatives(h)[k] = axial_derivatives_si(h R)[k] R^k / B0``; every factor comes
-    from ``scales.factor`` (:mod:`hovertop.units` is the only place SI meets the paper's
-    units). Outside magnets B = mu0 H, so ``field`` is the paper's H in units of H0 = B0/mu0.
-    The paper's sign convention (H < 0 above the base, the top's moment up) holds for a base
-    whose polarisation points down (negative ``polarization_T``).
-
-    ``axial_derivatives`` and ``axial_field`` exist only when the wrapped source has
-    ``axial_derivatives_si``; otherwise they raise :class:`InvalidParameterError`.
-    """
-
-    source: SIFieldSource
-    scales: Scales
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.source, SIFieldSource):
-            raise InvalidParameterError(
-                "source must be an SI field source (with field_si, gradient_si and "
-                f"field_and_gradient_si); got {_name(self.source)}. Dimensionless sources "
-                "are already in the paper's units."
-            )
-        if not isinstance(self.scales, Scales):
-            raise InvalidParameterError(
-                f"scales must be a hovertop.units.Scales; got {_name(self.scales)}."
-            )
-
-    @property
-    def _length(self) -> float:
-        return self.scales.factor(Quantity.LENGTH)
-
-    @property
-    def _field(self) -> float:
-        return self.scales.factor(Quantity.FIELD)
-
-    @property
-    def height_range(self) -> tuple[float, float] | None:
-        """Heights (units of R) where the wrapped source is defined, if it is limited (a
-        measured profile is known only between its lowest and highest reading)."""
-        lo = getattr(self.source, "z_min_m", None)
-        hi = getattr(self.source, "z_max_m", None)
-        if lo is None or hi is None:
-            return None
-        return (max(float(lo), 1e-9) / self._length, float(hi) / self._length)
-
-    def field(self, points: ArrayLike) -> FloatArray:
-        """Field at ``points`` (shape (n, 3), units of R); shape (n, 3), units of H0."""
-        pts = require_points("points", points, "R")
-        return self.source.field_si(pts * self._length) / self._field
-
-    def gradient(self, points: ArrayLike) -> FloatArray:
-        """Gradient ``dH_i/dx_j`` at ``points`` (units of R); shape (n, 3, 3), units of H0/R."""
-        pts = require_points("points", points, "R")
-        scale = self.scales.factor(Quantity.FIELD_GRADIENT)
-        return self.source.gradient_si(pts * self._length) / scale
-
-    def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """``field`` and ``gradient`` from one pass of the SI kernel."""
-        pts = require_points("points", points, "R")
-        B, G = self.source.field_and_gradient_si(pts * self._length)
-        return B / self._field, G / self.scales.factor(Quantity.FIELD_GRADIENT)
-
-    def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
-        """On-axis ``d^k H_z/dz^k`` for ``k = 0..order``; shape (order + 1, n), H0/R^k."""
-        if not isinstance(self.source, SIAxisymmetricSource):
-            raise InvalidParameterError(
-                f"source must be axisymmetric (have axial_derivatives_si) for on-axis "
-                f"derivatives; got {_name(self.source)}."
-            )
-        order = _require_order(order)
-        z = require_finite_array("heights", heights, "R").ravel()
-        length = self._length
-        derivs = self.source.axial_derivatives_si(z * length, order)
-        scale = length ** np.arange(order + 1) / self._field
-        return derivs * scale[:, np.newaxis]
-
-    def axial_field(self, height: float) -> AxialField:
-        """H, H', H'' on the axis at ``height`` (units of R): the paper's Eq. (2) inputs."""
-        H, dH, d2H = self.axial_derivatives([require_real("height", height, "R")], 2)[:, 0]
-        return AxialField(H=float(H), dH=float(dH), d2H=float(d2H))
+def _field_and_gradient(source: Any, pts: FloatArray) -> tuple[FloatArray, FloatArray]:
+    both = getattr(source, "field_and_gradient", None)
+    if callable(both):
+        H, G = both(pts)
+        return H, G
+    return source.field(pts), source.gradient(pts)
 
 
 # --------------------------------------------------------------------------------------------
@@ -187,16 +80,18 @@ class InPaperUnits:
 
 
 @dataclass(frozen=True, slots=True)
-class Superposition:
+class Superposition(_SIAxialMethods):
     """The sum of several field sources (fields and gradients add: Maxwell's equations are linear).
 
     Parameters
     ----------
     sources : sequence of sources
-        Either all SI sources (then ``field_si``, ``gradient_si``, ``field_and_gradient_si``
-        and, when all are axisymmetric, ``axial_derivatives_si`` are offered) or all
-        dimensionless ones (``field``, ``gradient``, ``axial_derivatives``, ``axial_field``).
-        A hole is a member with the opposite polarisation. At least one source.
+        Either all sources of the paper's units (``field``, ``gradient``,
+        ``field_and_gradient`` and, when all are axisymmetric, ``axial_derivatives`` and
+        ``axial_field`` are offered) or all SI specs (then the sum is an SI spec:
+        ``field_si``, ``gradient_si``, ``field_and_gradient_si``, ``axial_derivatives_si``,
+        ``size_m`` and ``in_paper_units(scales)``, the sum of the members' paper-units
+        sources). A hole is a member with the opposite polarisation. At least one source.
 
     Notes
     -----
@@ -216,20 +111,19 @@ class Superposition:
         members = tuple(self.sources)
         if not members:
             raise InvalidParameterError("sources must hold at least one source; got ().")
-        all_si = all(isinstance(s, SIFieldSource) for s in members)
-        all_dimensionless = all(isinstance(s, FieldSource) for s in members)
-        if not (all_si or all_dimensionless):
+        families = [_family(s) for s in members]
+        if None in families or len(set(families)) > 1:
             kinds = ", ".join(
-                f"{_name(s)} ({'SI' if isinstance(s, SIFieldSource) else 'dimensionless'})"
-                for s in members
+                f"{_name(s)} ({'SI' if f == 'si' else 'dimensionless' if f else 'no field'})"
+                for s, f in zip(members, families, strict=True)
             )
             raise InvalidParameterError(
                 "sources must be all SI sources or all dimensionless sources; got "
-                f"{kinds}. Wrap SI sources with InPaperUnits(source, scales) to mix them with "
-                "dimensionless ones."
+                f"{kinds}. Convert the SI sources with source.in_paper_units(scales) to mix "
+                "them with dimensionless ones."
             )
         object.__setattr__(self, "sources", members)
-        object.__setattr__(self, "_si", all_si)
+        object.__setattr__(self, "_si", families[0] == "si")
 
     def _require(self, si: bool, method: str) -> None:
         if si != self._si:
@@ -239,38 +133,11 @@ class Superposition:
                 f"Superposition holds {family} sources."
             )
 
-    def field_si(self, points_m: ArrayLike) -> FloatArray:
-        """B (T) at ``points_m`` (shape (n, 3), m): the sum of the members' fields."""
-        self._require(True, "field_si")
-        pts = require_points("points_m", points_m, "m")
-        return sum((s.field_si(pts) for s in self.sources[1:]), self.sources[0].field_si(pts))
+    def _require_si(self, method: str) -> None:
+        self._require(True, method)
 
-    def gradient_si(self, points_m: ArrayLike) -> FloatArray:
-        """``dB_i/dx_j`` (T/m) at ``points_m``; shape (n, 3, 3)."""
-        self._require(True, "gradient_si")
-        pts = require_points("points_m", points_m, "m")
-        return sum((s.gradient_si(pts) for s in self.sources[1:]), self.sources[0].gradient_si(pts))
-
-    def field_and_gradient_si(self, points_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """B (T) and its gradient (T/m) in one pass of each member's kernel."""
-        self._require(True, "field_and_gradient_si")
-        pts = require_points("points_m", points_m, "m")
-        B, G = self.sources[0].field_and_gradient_si(pts)
-        for s in self.sources[1:]:
-            b, g = s.field_and_gradient_si(pts)
-            B, G = B + b, G + g
-        return B, G
-
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """Sum of the members' on-axis ``d^k B_z/dz^k`` (T/m^k); shape (order + 1, n)."""
-        self._require(True, "axial_derivatives_si")
-        self._require_axisymmetric(SIAxisymmetricSource)
-        order = _require_order(order)
-        z = require_finite_array("heights_m", heights_m, "m").ravel()
-        return sum(
-            (s.axial_derivatives_si(z, order) for s in self.sources[1:]),
-            self.sources[0].axial_derivatives_si(z, order),
-        )
+    def _to_paper(self, scales: Scales) -> Superposition:
+        return Superposition(tuple(to_paper_units(s, scales) for s in self.sources))
 
     def field(self, points: ArrayLike) -> FloatArray:
         """Field (units of H0) at ``points`` (units of R): the sum of the members' fields."""
@@ -284,11 +151,26 @@ class Superposition:
         pts = require_points("points", points, "R")
         return sum((s.gradient(pts) for s in self.sources[1:]), self.sources[0].gradient(pts))
 
+    def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Field (H0) and gradient (H0/R) in one pass of each member's kernel."""
+        self._require(False, "field_and_gradient")
+        pts = require_points("points", points, "R")
+        H, G = _field_and_gradient(self.sources[0], pts)
+        for s in self.sources[1:]:
+            h, g = _field_and_gradient(s, pts)
+            H, G = H + h, G + g
+        return H, G
+
     def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
         """Sum of the members' on-axis ``d^k H_z/dz^k`` (H0/R^k); shape (order + 1, n)."""
         self._require(False, "axial_derivatives")
-        self._require_axisymmetric(AxisymmetricSource)
-        order = _require_order(order)
+        for i, s in enumerate(self.sources):
+            if not isinstance(s, AxisymmetricSource):
+                raise InvalidParameterError(
+                    f"sources[{i}] must be axisymmetric (give on-axis derivatives) for "
+                    f"axial_derivatives of the sum; got {_name(s)}."
+                )
+        order = require_order(order)
         z = require_finite_array("heights", heights, "R").ravel()
         return sum(
             (s.axial_derivatives(z, order) for s in self.sources[1:]),
@@ -305,23 +187,6 @@ class Superposition:
         """The largest member's size, m (SI members only: the natural length unit of the sum)."""
         self._require(True, "size_m")
         return max(float(s.size_m) for s in self.sources)
-
-    def in_paper_units(self, scales: Scales) -> InPaperUnits:
-        """The sum (SI members) in the paper's units of ``scales`` (lengths in R, fields in B0).
-
-        Raises :class:`InvalidParameterError` for a sum of dimensionless sources (it is in the
-        paper's units already).
-        """
-        self._require(True, "in_paper_units")
-        return InPaperUnits(self, scales)
-
-    def _require_axisymmetric(self, protocol: type) -> None:
-        for i, s in enumerate(self.sources):
-            if not isinstance(s, protocol):
-                raise InvalidParameterError(
-                    f"sources[{i}] must be axisymmetric (give on-axis derivatives) for "
-                    f"axial_derivatives of the sum; got {_name(s)}."
-                )
 
 
 # --------------------------------------------------------------------------------------------
@@ -348,13 +213,15 @@ def _as_rotation_matrix(rotation: Any) -> FloatArray:
 
 
 @dataclass(frozen=True, slots=True)
-class Tilted:
+class Tilted(_SIMethods):
     """A source rotated rigidly about a pivot point (a tilted or misaligned base).
 
     Parameters
     ----------
     source : field source
-        SI or dimensionless; the tilted source offers the same family of methods.
+        A source of the paper's units, or an SI spec (then the tilt is an SI spec:
+        ``field_si``, ``gradient_si``, ``field_and_gradient_si`` and ``in_paper_units(scales)``,
+        the tilt of the source's paper-units source about the converted pivot).
     rotation : array_like, shape (3, 3), or scipy.spatial.transform.Rotation
         Proper rotation R applied to the source (active: the source's axis ``e_z`` ends up
         along ``R e_z``).
@@ -377,12 +244,15 @@ class Tilted:
     pivot: Any = (0.0, 0.0, 0.0)
     _matrix: FloatArray = field(init=False, repr=False, compare=False)
     _pivot: FloatArray = field(init=False, repr=False, compare=False)
+    _si: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.source, SIFieldSource | FieldSource):
+        family = _family(self.source)
+        if family is None:
             raise InvalidParameterError(
                 f"source must be a field source (SI or dimensionless); got {_name(self.source)}."
             )
+        object.__setattr__(self, "_si", family == "si")
         matrix = _as_rotation_matrix(self.rotation)
         pivot = require_finite_array("pivot", self.pivot)
         if pivot.shape != (3,):
@@ -430,36 +300,18 @@ class Tilted:
         return np.einsum("ia,nab,jb->nij", R, local_gradient, R)
 
     def _require(self, si: bool, method: str) -> None:
-        ok = isinstance(self.source, SIFieldSource if si else FieldSource)
-        if not ok:
+        if si != self._si:
             raise InvalidParameterError(
                 f"{method} needs a{'n SI' if si else ' dimensionless'} source; this Tilted "
                 f"wraps {_name(self.source)}."
             )
 
-    def field_si(self, points_m: ArrayLike) -> FloatArray:
-        """B (T) at ``points_m`` (shape (n, 3), m)."""
-        self._require(True, "field_si")
-        pts = require_points("points_m", points_m, "m")
-        return self._rotate_field(self.source.field_si(self._local(pts)))
+    def _require_si(self, method: str) -> None:
+        self._require(True, method)
 
-    def gradient_si(self, points_m: ArrayLike) -> FloatArray:
-        """``dB_i/dx_j`` (T/m) at ``points_m``; shape (n, 3, 3)."""
-        self._require(True, "gradient_si")
-        pts = require_points("points_m", points_m, "m")
-        return self._rotate_gradient(self.source.gradient_si(self._local(pts)))
-
-    def field_and_gradient_si(self, points_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """B (T) and its gradient (T/m) in one pass."""
-        self._require(True, "field_and_gradient_si")
-        pts = require_points("points_m", points_m, "m")
-        B, G = self.source.field_and_gradient_si(self._local(pts))
-        return self._rotate_field(B), self._rotate_gradient(G)
-
-    def in_paper_units(self, scales: Scales) -> InPaperUnits:
-        """The tilted SI source in the paper's units of ``scales`` (lengths in R, fields in B0)."""
-        self._require(True, "in_paper_units")
-        return InPaperUnits(self, scales)
+    def _to_paper(self, scales: Scales) -> Tilted:
+        pivot = scales.from_si(Quantity.LENGTH, self._pivot)
+        return Tilted(to_paper_units(self.source, scales), self._matrix, pivot)
 
     def field(self, points: ArrayLike) -> FloatArray:
         """Field (units of H0) at ``points`` (shape (n, 3), units of R)."""
@@ -473,54 +325,9 @@ class Tilted:
         pts = require_points("points", points, "R")
         return self._rotate_gradient(self.source.gradient(self._local(pts)))
 
-
-# --------------------------------------------------------------------------------------------
-# Shared implementation of the SI methods
-# --------------------------------------------------------------------------------------------
-
-
-class _SIMethods:
-    """``field_si``/``gradient_si``/``in_paper_units`` from ``_evaluate`` (mixin, no state)."""
-
-    __slots__ = ()
-
-    def _evaluate(
-        self, pts: FloatArray, want_field: bool, want_gradient: bool
-    ) -> tuple[FloatArray, FloatArray]:
-        raise NotImplementedError
-
-    def field_si(self, points_m: ArrayLike) -> FloatArray:
-        """Flux density B at ``points_m``.
-
-        Parameters
-        ----------
-        points_m : array_like, shape (n, 3) or (3,)
-            Cartesian points, m.
-
-        Returns
-        -------
-        ndarray, shape (n, 3)
-            B, T.
-        """
-        pts = require_points("points_m", points_m, "m")
-        return self._evaluate(pts, True, False)[0]
-
-    def gradient_si(self, points_m: ArrayLike) -> FloatArray:
-        """Gradient ``G[k, i, j] = dB_i/dx_j`` at ``points_m`` (shape (n, 3), m).
-
-        Returns
-        -------
-        ndarray, shape (n, 3, 3)
-            T/m (closed form).
-        """
-        pts = require_points("points_m", points_m, "m")
-        return self._evaluate(pts, False, True)[1]
-
-    def field_and_gradient_si(self, points_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """B (shape (n, 3), T) and ``dB_i/dx_j`` (shape (n, 3, 3), T/m) in one kernel pass."""
-        pts = require_points("points_m", points_m, "m")
-        return self._evaluate(pts, True, True)
-
-    def in_paper_units(self, scales: Scales) -> InPaperUnits:
-        """This source in the paper's units of ``scales`` (lengths in R, fields in B0)."""
-        return InPaperUnits(self, scales)
+    def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Field (H0) and gradient (H0/R) in one pass of the source's kernel."""
+        self._require(False, "field_and_gradient")
+        pts = require_points("points", points, "R")
+        H, G = _field_and_gradient(self.source, self._local(pts))
+        return self._rotate_field(H), self._rotate_gradient(G)

@@ -33,7 +33,12 @@ from hovertop.fields.base import (
     near_axis_field,
 )
 
-__all__ = ["CurrentLoop", "loop_axial_derivatives", "loop_cylindrical_field"]
+__all__ = [
+    "CurrentLoop",
+    "coil_cylindrical_field",
+    "loop_axial_derivatives",
+    "loop_cylindrical_field",
+]
 
 # Points with rho < _SERIES_RADIUS * sqrt(1 + z^2) use the on-axis series (through rho^31).
 # Its terms shrink like (rho / sqrt(1 + z^2))^2k, so the truncation error there is below
@@ -190,9 +195,55 @@ def _elliptic_field(rho: FloatArray, z: FloatArray) -> dict[str, FloatArray]:
     }
 
 
+# --------------------------------------------------------------------------------------------
+# Off-axis kernel of the coil: loop.py's elliptic forms with a tighter series switch
+# --------------------------------------------------------------------------------------------
+
+# loop.py switches to the on-axis series at rho = 0.25 sqrt(1 + z^2) (through order 31), which
+# covers most of the hover region and costs most of the time there. The elliptic forms lose
+# about eps (1 + z^2) / (16 c^2) relative at rho = c sqrt(1 + z^2) (K and E cancel to second
+# order in m ~ 4c/sqrt(1 + z^2)), measured <= 1e-13 for c = 0.05 and |z| <= 4 R, so there
+# the switch is at c = 0.05 with the series through order 13 (truncation 0.05^14 ~ 6e-19);
+# beyond |z| = 4 R loop.py's own switch keeps the elliptic error at ~eps (1 + z^2).
+_COIL_NEAR_RADIUS = 0.05
+_COIL_NEAR_ORDER = 13
+_COIL_NEAR_HEIGHT = 4.0
+_COIL_FAR_RADIUS = 0.25
+_COIL_FAR_ORDER = 31
+
+
+def coil_cylindrical_field(rho: FloatArray, z: FloatArray) -> CylindricalField:
+    """Field and first derivatives of the unit loop (radius 1, centre field 1) at (rho, z).
+
+    The same field as :func:`loop_cylindrical_field` (the paper's loop, Eq. 18 on the axis),
+    with the series/elliptic switch moved closer to the axis within 4 radii of the loop's
+    plane (see the constants above): about 4x faster in the hover region at the same
+    accuracy, ~1e-13 relative within 10 radii. This is the kernel of :class:`CurrentLoop`
+    (and so of every coil); :func:`loop_cylindrical_field` is its reference.
+    """
+    rho = np.asarray(rho, dtype=np.float64)
+    z = np.asarray(z, dtype=np.float64)
+    scale = np.sqrt(1.0 + z * z)
+    near = rho < _COIL_NEAR_RADIUS * scale
+    far = (np.abs(z) > _COIL_NEAR_HEIGHT) & (rho < _COIL_FAR_RADIUS * scale) & ~near
+    names = ("H_rho", "H_z", "dH_rho_drho", "dH_rho_dz", "dH_z_drho", "dH_z_dz", "H_rho_over_rho")
+    fields = {name: np.empty(rho.size) for name in names}
+    for mask, order in ((near, _COIL_NEAR_ORDER), (far, _COIL_FAR_ORDER)):
+        if np.any(mask):
+            series = near_axis_field(rho[mask], loop_axial_derivatives(z[mask], order))
+            for name, array in fields.items():
+                array[mask] = getattr(series, name)
+    elliptic = ~(near | far)
+    if np.any(elliptic):
+        for name, values in _elliptic_field(rho[elliptic], z[elliptic]).items():
+            fields[name][elliptic] = values
+    return CylindricalField(**fields)
+
+
+
 @dataclass(frozen=True, slots=True)
 class CurrentLoop:
-    """Horizontal circular current loop in the plane z = 0 (the paper's base, Sec. 3).
+    """Horizontal circular current loop (the paper's base, Sec. 3), centred on the z axis.
 
     Parameters
     ----------
@@ -201,15 +252,21 @@ class CurrentLoop:
     center_field : float
         Axial field at the loop's centre, units of H0. The paper's loop has the field pointing
         down, ``center_field = -1`` (then H < 0 and H' > 0 above the loop, Eq. 18).
+    z0 : float
+        Height of the loop's plane, units of R (the paper's loop: 0). A coil of N turns is a
+        loop of N times the centre field (``CircularCoil.in_paper_units``).
 
     Notes
     -----
     A vertically, uniformly magnetised thin disk of radius R has the same field outside its
-    volume (the paper's "alternatively"), so this also models a thin magnetised base.
+    volume (the paper's "alternatively"), so this also models a thin magnetised base. The
+    kernel is :func:`coil_cylindrical_field` (elliptic integrals, the on-axis series near the
+    axis).
     """
 
     radius: float = 1.0
     center_field: float = -1.0
+    z0: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", require_positive("radius", self.radius, "R"))
@@ -217,6 +274,7 @@ class CurrentLoop:
         if center == 0.0:
             raise InvalidParameterError("center_field must be non-zero (units of H0); got 0.0.")
         object.__setattr__(self, "center_field", center)
+        object.__setattr__(self, "z0", require_real("z0", self.z0, "R"))
 
     def axial_derivatives(self, heights: ArrayLike, order: int = 2) -> FloatArray:
         """On-axis ``d^k H_z/dz^k`` for ``k = 0..order`` (Eq. 18 for k <= 2).
@@ -224,7 +282,7 @@ class CurrentLoop:
         Parameters
         ----------
         heights : array_like, shape (n,)
-            Heights above the loop plane, units of R.
+            Heights, units of R (above the loop's plane when ``z0 = 0``).
         order : int
             Highest derivative (>= 0).
 
@@ -234,10 +292,11 @@ class CurrentLoop:
             Units of H0/R^k.
         """
         z = require_finite_array("heights", heights, "R")
-        if isinstance(order, bool) or not isinstance(order, int) or order < 0:
+        if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 0:
             raise InvalidParameterError(f"order must be an integer >= 0; got {order!r}.")
-        derivs = loop_axial_derivatives(z.ravel() / self.radius, order)
-        scale = self.center_field / self.radius ** np.arange(order + 1)
+        u = (z.ravel() - self.z0) / self.radius
+        derivs = loop_axial_derivatives(u, int(order))
+        scale = self.center_field / self.radius ** np.arange(int(order) + 1)
         return derivs * scale[:, np.newaxis]
 
     def axial_field(self, height: float) -> AxialField:
@@ -246,11 +305,12 @@ class CurrentLoop:
         return AxialField(H=float(H), dH=float(dH), d2H=float(d2H))
 
     def _cylindrical(self, points: FloatArray) -> CylindricalField:
-        rho = np.hypot(points[:, 0], points[:, 1]) / self.radius
-        z = points[:, 2] / self.radius
-        unit = loop_cylindrical_field(rho, z)
+        a = self.radius
+        unit = coil_cylindrical_field(
+            np.hypot(points[:, 0], points[:, 1]) / a, (points[:, 2] - self.z0) / a
+        )
         field_scale = self.center_field
-        grad_scale = self.center_field / self.radius
+        grad_scale = self.center_field / a
         return CylindricalField(
             H_rho=unit.H_rho * field_scale,
             H_z=unit.H_z * field_scale,

@@ -41,25 +41,34 @@ from scipy.special import ellipe, ellipk
 
 from hovertop._validation import (
     FloatArray,
-    require_finite_array,
     require_nonnegative,
+    require_points,
     require_positive,
     require_real,
 )
 from hovertop.errors import InvalidParameterError
 from hovertop.fields import _numdiff
-from hovertop.fields.base import CylindricalField, cartesian_field, cartesian_gradient
+from hovertop.fields.base import (
+    AxialKernelMethods,
+    CylindricalField,
+    cartesian_field,
+    cartesian_gradient,
+)
 from hovertop.fields.base import near_axis_field as _near_axis_field
-from hovertop.fields.composite import _SIMethods
-from hovertop.fields.loop import _elliptic_field as _loop_elliptic_field
-from hovertop.fields.loop import loop_axial_derivatives
+from hovertop.fields.dipole import dipole_sum
+from hovertop.fields.edge import InPaperUnits, _SIAxialMethods
+from hovertop.fields.loop import CurrentLoop, coil_cylindrical_field, loop_axial_derivatives
+from hovertop.units import Quantity, Scales
 
 __all__ = [
     "MU_0",
     "CircularCoil",
     "CuboidMagnet",
     "CylinderMagnet",
+    "DipoleCircle",
     "DipoleRing",
+    "MagnetizedCuboid",
+    "MagnetizedCylinder",
     "MagpylibSource",
     "coil_cylindrical_field",
     "cuboid_axial_derivatives",
@@ -95,12 +104,6 @@ _CEL_MAX_ITER = 60
 def _magpylib() -> ModuleType:
     """magpylib, imported on first use (it is needed only by ``to_magpylib``)."""
     return importlib.import_module("magpylib")
-
-
-def _require_order(order: Any) -> int:
-    if isinstance(order, bool) or not isinstance(order, int | np.integer) or order < 0:
-        raise InvalidParameterError(f"order must be an integer >= 0; got {order!r}.")
-    return int(order)
 
 
 def _require_count(name: str, value: Any) -> int:
@@ -428,50 +431,6 @@ def _cylinder_elliptic(
 
 
 # --------------------------------------------------------------------------------------------
-# Off-axis kernel of the coil: loop.py's elliptic forms with a tighter series switch
-# --------------------------------------------------------------------------------------------
-
-# loop.py switches to the on-axis series at rho = 0.25 sqrt(1 + z^2) (through order 31), which
-# covers most of the hover region and costs most of the time there. The elliptic forms lose
-# about eps (1 + z^2) / (16 c^2) relative at rho = c sqrt(1 + z^2) (K and E cancel to second
-# order in m ~ 4c/sqrt(1 + z^2)), measured <= 1e-13 for c = 0.05 and |z| <= 4 R, so there
-# the switch is at c = 0.05 with the series through order 13 (truncation 0.05^14 ~ 6e-19);
-# beyond |z| = 4 R loop.py's own switch keeps the elliptic error at ~eps (1 + z^2).
-_COIL_NEAR_RADIUS = 0.05
-_COIL_NEAR_ORDER = 13
-_COIL_NEAR_HEIGHT = 4.0
-_COIL_FAR_RADIUS = 0.25
-_COIL_FAR_ORDER = 31
-
-
-def coil_cylindrical_field(rho: FloatArray, z: FloatArray) -> CylindricalField:
-    """Field and first derivatives of the unit loop (radius 1, centre field 1) at (rho, z).
-
-    The same field as :func:`hovertop.fields.loop.loop_cylindrical_field` (the paper's loop,
-    Eq. 18 on the axis), with the series/elliptic switch moved closer to the axis within
-    4 radii of the loop's plane (see the constants above): about 4x faster in the hover
-    region at the same accuracy, ~1e-13 relative within 10 radii.
-    """
-    rho = np.asarray(rho, dtype=np.float64)
-    z = np.asarray(z, dtype=np.float64)
-    scale = np.sqrt(1.0 + z * z)
-    near = rho < _COIL_NEAR_RADIUS * scale
-    far = (np.abs(z) > _COIL_NEAR_HEIGHT) & (rho < _COIL_FAR_RADIUS * scale) & ~near
-    names = ("H_rho", "H_z", "dH_rho_drho", "dH_rho_dz", "dH_z_drho", "dH_z_dz", "H_rho_over_rho")
-    fields = {name: np.empty(rho.size) for name in names}
-    for mask, order in ((near, _COIL_NEAR_ORDER), (far, _COIL_FAR_ORDER)):
-        if np.any(mask):
-            series = _near_axis_field(rho[mask], loop_axial_derivatives(z[mask], order))
-            for name, array in fields.items():
-                array[mask] = getattr(series, name)
-    elliptic = ~(near | far)
-    if np.any(elliptic):
-        for name, values in _loop_elliptic_field(rho[elliptic], z[elliptic]).items():
-            fields[name][elliptic] = values
-    return CylindricalField(**fields)
-
-
-# --------------------------------------------------------------------------------------------
 # Off-axis kernel of the cuboid: charged faces in closed form (Yang 1990; Camacho 2013)
 # --------------------------------------------------------------------------------------------
 
@@ -608,7 +567,7 @@ def cuboid_field_and_gradient(
 
 
 # --------------------------------------------------------------------------------------------
-# Shared helpers of the SI classes
+# Shared helpers of the axisymmetric kernels
 # --------------------------------------------------------------------------------------------
 
 
@@ -639,17 +598,255 @@ def _axisymmetric_outputs(
     return B, G
 
 
-def _heights(heights_m: ArrayLike) -> FloatArray:
-    return require_finite_array("heights_m", heights_m, "m").ravel()
-
-
 # --------------------------------------------------------------------------------------------
-# Sources
+# Sources in the paper's units (the one family): lengths in R, fields in H0 = B0
 # --------------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CylinderMagnet(_SIMethods):
+class MagnetizedCylinder(AxialKernelMethods):
+    """Uniformly, axially magnetised cylinder, disk or ring on the z axis, in the paper's units.
+
+    Parameters
+    ----------
+    radius : float
+        Outer radius a, units of R (> 0).
+    thickness : float
+        Thickness along z, units of R (> 0).
+    polarization : float
+        Polarisation J = mu0 M along +z, units of H0 (negative: magnetised down, the paper's
+        sign convention above the base).
+    inner_radius : float
+        Radius of a central hole through the whole thickness, units of R (0 <= b < a).
+    z_center : float
+        Height of the magnet's centre, units of R.
+
+    Notes
+    -----
+    The paper-units source of :class:`CylinderMagnet` (``in_paper_units``). A ring is the outer
+    cylinder minus the inner one. Kernels: :func:`cylinder_cylindrical_field` off the axis,
+    :func:`cylinder_axial_derivatives` on it. The field is B/B0 everywhere, inside the magnet
+    too; outside it is the paper's H in units of H0.
+    """
+
+    radius: float
+    thickness: float
+    polarization: float
+    inner_radius: float = 0.0
+    z_center: float = 0.0
+
+    def __post_init__(self) -> None:
+        a = require_positive("radius", self.radius, "R")
+        object.__setattr__(self, "radius", a)
+        object.__setattr__(self, "thickness", require_positive("thickness", self.thickness, "R"))
+        object.__setattr__(
+            self, "polarization", require_real("polarization", self.polarization, "H0")
+        )
+        b = require_nonnegative("inner_radius", self.inner_radius, "R")
+        _require_below("inner_radius", b, "radius", a, "R")
+        object.__setattr__(self, "inner_radius", b)
+        object.__setattr__(self, "z_center", require_real("z_center", self.z_center, "R"))
+
+    def _radii(self) -> list[tuple[float, float]]:
+        """(radius, sign) of the cylinders whose sum this is."""
+        radii = [(self.radius, 1.0)]
+        if self.inner_radius > 0.0:
+            radii.append((self.inner_radius, -1.0))
+        return radii
+
+    def _evaluate(
+        self, pts: FloatArray, want_field: bool, want_gradient: bool
+    ) -> tuple[FloatArray, FloatArray]:
+        rho = np.hypot(pts[:, 0], pts[:, 1])
+        z = pts[:, 2] - self.z_center
+        J = self.polarization
+        terms = []
+        for radius, sign in self._radii():
+            unit = cylinder_cylindrical_field(
+                rho / radius, z / radius, 0.5 * self.thickness / radius, want_gradient
+            )
+            terms.append((unit, sign * J, sign * J / radius))
+        return _axisymmetric_outputs(pts, _combine(terms), want_field, want_gradient)
+
+    def _axial(self, z: FloatArray, order: int) -> FloatArray:
+        u = z - self.z_center
+        out = np.zeros((order + 1, u.size))
+        k = np.arange(order + 1)
+        for radius, sign in self._radii():
+            unit = cylinder_axial_derivatives(u / radius, 0.5 * self.thickness / radius, order)
+            out += unit * (sign * self.polarization / radius**k)[:, np.newaxis]
+        return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MagnetizedCuboid(AxialKernelMethods):
+    """Plate (cuboid) magnetised along z on the z axis, optional hole, in the paper's units.
+
+    Parameters
+    ----------
+    length, width, thickness : float
+        Sides along x, y, z, units of R (> 0).
+    polarization : float
+        Polarisation J along +z, units of H0.
+    z_center : float
+        Height of the plate's centre, units of R.
+    hole_radius : float
+        Radius of a central circular hole, units of R (0: none).
+    hole_length, hole_width : float
+        Sides of a central rectangular hole, units of R (both 0: none). At most one hole.
+
+    Notes
+    -----
+    The paper-units source of :class:`CuboidMagnet` (see its notes: the plate is not
+    axisymmetric; ``axial_derivatives`` are exact on the axis and describe its azimuthal
+    average). Kernels: :func:`cuboid_field_and_gradient`, :func:`cuboid_axial_derivatives`.
+    """
+
+    length: float
+    width: float
+    thickness: float
+    polarization: float
+    z_center: float = 0.0
+    hole_radius: float = 0.0
+    hole_length: float = 0.0
+    hole_width: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("length", "width", "thickness"):
+            object.__setattr__(self, name, require_positive(name, getattr(self, name), "R"))
+        object.__setattr__(
+            self, "polarization", require_real("polarization", self.polarization, "H0")
+        )
+        object.__setattr__(self, "z_center", require_real("z_center", self.z_center, "R"))
+        for name in ("hole_radius", "hole_length", "hole_width"):
+            object.__setattr__(self, name, require_nonnegative(name, getattr(self, name), "R"))
+        _require_below(
+            "hole_radius",
+            self.hole_radius,
+            "min(length, width)/2",
+            0.5 * min(self.length, self.width),
+            "R",
+        )
+        _require_below("hole_length", self.hole_length, "length", self.length, "R")
+        _require_below("hole_width", self.hole_width, "width", self.width, "R")
+        if (self.hole_length > 0.0) != (self.hole_width > 0.0) or (
+            self.hole_radius > 0.0 and self.hole_length > 0.0
+        ):
+            raise InvalidParameterError(
+                "a plate has at most one hole: hole_radius, or hole_length and hole_width "
+                f"both > 0 (units of R); got {self.hole_radius!r}, {self.hole_length!r} and "
+                f"{self.hole_width!r}."
+            )
+
+    @property
+    def _half(self) -> tuple[float, float, float]:
+        return (0.5 * self.length, 0.5 * self.width, 0.5 * self.thickness)
+
+    @property
+    def _hole_half(self) -> tuple[float, float, float]:
+        return (0.5 * self.hole_length, 0.5 * self.hole_width, 0.5 * self.thickness)
+
+    def _hole_cylinder(self) -> MagnetizedCylinder | None:
+        if self.hole_radius == 0.0:
+            return None
+        return MagnetizedCylinder(
+            radius=self.hole_radius,
+            thickness=self.thickness,
+            polarization=-self.polarization,
+            z_center=self.z_center,
+        )
+
+    def _evaluate(
+        self, pts: FloatArray, want_field: bool, want_gradient: bool
+    ) -> tuple[FloatArray, FloatArray]:
+        local = pts - np.array([0.0, 0.0, self.z_center])
+        J = self.polarization
+        B, G = cuboid_field_and_gradient(local, self._half, want_gradient)
+        if self.hole_length > 0.0:
+            b, g = cuboid_field_and_gradient(local, self._hole_half, want_gradient)
+            B, G = B - b, G - g
+        B, G = B * J, G * J
+        cylinder = self._hole_cylinder()
+        if cylinder is not None:
+            b, g = cylinder._evaluate(pts, True, want_gradient)
+            B = B + b
+            if want_gradient:
+                G = G + g
+        return B, G
+
+    def _axial(self, z: FloatArray, order: int) -> FloatArray:
+        u = z - self.z_center
+        out = cuboid_axial_derivatives(u, self._half, order)
+        if self.hole_length > 0.0:
+            out = out - cuboid_axial_derivatives(u, self._hole_half, order)
+        out = out * self.polarization
+        cylinder = self._hole_cylinder()
+        if cylinder is not None:
+            out = out + cylinder._axial(z, order)
+        return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DipoleCircle(AxialKernelMethods):
+    """N vertical point dipoles evenly spaced on a horizontal circle, in the paper's units.
+
+    Parameters
+    ----------
+    count : int
+        Number of dipoles N (>= 1).
+    radius : float
+        Radius of the circle, units of R (> 0).
+    moment : float
+        Moment of each dipole along +z, units of H0 R^3 (as :class:`PointDipole`).
+    z0 : float
+        Height of the circle's plane, units of R.
+    phase_rad : float
+        Azimuth of the first dipole, rad.
+
+    Notes
+    -----
+    The paper-units source of :class:`DipoleRing` (see its notes). Kernel:
+    :func:`~hovertop.fields.dipole.dipole_sum`; on the axis
+    ``H_z = N m/(4 pi) d^2/du^2 (u^2 + a^2)^(-1/2)``, ``u = z - z0``.
+    """
+
+    count: int
+    radius: float
+    moment: float
+    z0: float = 0.0
+    phase_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "count", _require_count("count", self.count))
+        object.__setattr__(self, "radius", require_positive("radius", self.radius, "R"))
+        object.__setattr__(self, "moment", require_real("moment", self.moment, "H0 R^3"))
+        object.__setattr__(self, "z0", require_real("z0", self.z0, "R"))
+        object.__setattr__(self, "phase_rad", require_real("phase_rad", self.phase_rad, "rad"))
+
+    @property
+    def positions(self) -> FloatArray:
+        """Dipole positions, shape (N, 3), units of R."""
+        phi = self.phase_rad + 2.0 * np.pi * np.arange(self.count) / self.count
+        a = self.radius
+        return np.stack([a * np.cos(phi), a * np.sin(phi), np.full(self.count, self.z0)], axis=-1)
+
+    def _evaluate(
+        self, pts: FloatArray, want_field: bool, want_gradient: bool
+    ) -> tuple[FloatArray, FloatArray]:
+        return dipole_sum(pts, self.positions, self.moment, want_field, want_gradient)
+
+    def _axial(self, z: FloatArray, order: int) -> FloatArray:
+        D = inverse_power_derivatives(z - self.z0, self.radius, 0.5, order + 2)
+        return self.count * self.moment / (4.0 * np.pi) * D[2:]
+
+
+# --------------------------------------------------------------------------------------------
+# SI specs (metres, tesla): each converts into the family above at the edge
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class CylinderMagnet(_SIAxialMethods):
     """Uniformly, axially magnetised cylinder, disk or ring magnet on the z axis.
 
     Parameters
@@ -735,50 +932,15 @@ class CylinderMagnet(_SIMethods):
         """Largest dimension, m (sets finite-difference steps)."""
         return max(2.0 * self.radius_m, self.thickness_m)
 
-    def _radii(self) -> list[tuple[float, float]]:
-        """(radius, sign) of the cylinders whose sum this is."""
-        radii = [(self.radius_m, 1.0)]
-        if self.inner_radius_m > 0.0:
-            radii.append((self.inner_radius_m, -1.0))
-        return radii
-
-    def _evaluate(
-        self, pts: FloatArray, want_field: bool, want_gradient: bool
-    ) -> tuple[FloatArray, FloatArray]:
-        rho = np.hypot(pts[:, 0], pts[:, 1])
-        z = pts[:, 2] - self.z_center_m
-        J = self.polarization_T
-        terms = []
-        for radius, sign in self._radii():
-            unit = cylinder_cylindrical_field(
-                rho / radius, z / radius, 0.5 * self.thickness_m / radius, want_gradient
-            )
-            terms.append((unit, sign * J, sign * J / radius))
-        return _axisymmetric_outputs(pts, _combine(terms), want_field, want_gradient)
-
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """On-axis ``d^k B_z/dz^k`` at ``(0, 0, heights_m)`` for ``k = 0..order``.
-
-        Parameters
-        ----------
-        heights_m : array_like, shape (n,)
-            Heights, m (same frame as ``z_center_m``; inside the magnet is allowed).
-        order : int
-            Highest derivative (any; the near-axis series uses up to 21).
-
-        Returns
-        -------
-        ndarray, shape (order + 1, n)
-            T/m^k (closed form, see :func:`cylinder_axial_derivatives`).
-        """
-        order = _require_order(order)
-        z = _heights(heights_m) - self.z_center_m
-        out = np.zeros((order + 1, z.size))
-        k = np.arange(order + 1)
-        for radius, sign in self._radii():
-            unit = cylinder_axial_derivatives(z / radius, 0.5 * self.thickness_m / radius, order)
-            out += unit * (sign * self.polarization_T / radius**k)[:, np.newaxis]
-        return out
+    def _to_paper(self, scales: Scales) -> MagnetizedCylinder:
+        L = Quantity.LENGTH
+        return MagnetizedCylinder(
+            radius=scales.from_si(L, self.radius_m),
+            thickness=scales.from_si(L, self.thickness_m),
+            polarization=scales.from_si(Quantity.FIELD, self.polarization_T),
+            inner_radius=scales.from_si(L, self.inner_radius_m),
+            z_center=scales.from_si(L, self.z_center_m),
+        )
 
     def to_magpylib(self) -> Any:
         """The same magnet as a magpylib object (Cylinder, or CylinderSegment for a ring)."""
@@ -800,7 +962,7 @@ class CylinderMagnet(_SIMethods):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CuboidMagnet(_SIMethods):
+class CuboidMagnet(_SIAxialMethods):
     """Rectangular plate (cuboid) magnetised along z, centred on the z axis; optional hole.
 
     Parameters
@@ -898,60 +1060,18 @@ class CuboidMagnet(_SIMethods):
         """Largest dimension, m."""
         return max(self.length_m, self.width_m, self.thickness_m)
 
-    @property
-    def _half(self) -> tuple[float, float, float]:
-        return (0.5 * self.length_m, 0.5 * self.width_m, 0.5 * self.thickness_m)
-
-    def _hole_cylinder(self) -> CylinderMagnet | None:
-        if self.hole_radius_m == 0.0:
-            return None
-        return CylinderMagnet(
-            radius_m=self.hole_radius_m,
-            thickness_m=self.thickness_m,
-            polarization_T=-self.polarization_T,
-            z_center_m=self.z_center_m,
+    def _to_paper(self, scales: Scales) -> MagnetizedCuboid:
+        L = Quantity.LENGTH
+        return MagnetizedCuboid(
+            length=scales.from_si(L, self.length_m),
+            width=scales.from_si(L, self.width_m),
+            thickness=scales.from_si(L, self.thickness_m),
+            polarization=scales.from_si(Quantity.FIELD, self.polarization_T),
+            z_center=scales.from_si(L, self.z_center_m),
+            hole_radius=scales.from_si(L, self.hole_radius_m),
+            hole_length=scales.from_si(L, self.hole_length_m),
+            hole_width=scales.from_si(L, self.hole_width_m),
         )
-
-    def _evaluate(
-        self, pts: FloatArray, want_field: bool, want_gradient: bool
-    ) -> tuple[FloatArray, FloatArray]:
-        local = pts - np.array([0.0, 0.0, self.z_center_m])
-        J = self.polarization_T
-        B, G = cuboid_field_and_gradient(local, self._half, want_gradient)
-        if self.hole_length_m > 0.0:
-            hole = (0.5 * self.hole_length_m, 0.5 * self.hole_width_m, 0.5 * self.thickness_m)
-            b, g = cuboid_field_and_gradient(local, hole, want_gradient)
-            B, G = B - b, G - g
-        B, G = B * J, G * J
-        cylinder = self._hole_cylinder()
-        if cylinder is not None:
-            b, g = cylinder._evaluate(pts, True, want_gradient)
-            B = B + b
-            if want_gradient:
-                G = G + g
-        return B, G
-
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """On-axis ``d^k B_z/dz^k`` (T/m^k) at ``(0, 0, heights_m)``, ``k = 0..order``.
-
-        Exact on the axis; equal to the derivatives of the plate's axisymmetric part (its
-        azimuthal average), which is all an on-axis analysis sees (see the class notes).
-
-        Returns
-        -------
-        ndarray, shape (order + 1, n)
-        """
-        order = _require_order(order)
-        z = _heights(heights_m) - self.z_center_m
-        out = cuboid_axial_derivatives(z, self._half, order)
-        if self.hole_length_m > 0.0:
-            hole = (0.5 * self.hole_length_m, 0.5 * self.hole_width_m, 0.5 * self.thickness_m)
-            out = out - cuboid_axial_derivatives(z, hole, order)
-        out = out * self.polarization_T
-        cylinder = self._hole_cylinder()
-        if cylinder is not None:
-            out = out + cylinder.axial_derivatives_si(z + self.z_center_m, order)
-        return out
 
     def to_magpylib(self) -> Any:
         """The same plate as a magpylib Cuboid (a Collection with the hole, if any)."""
@@ -981,7 +1101,7 @@ class CuboidMagnet(_SIMethods):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class DipoleRing(_SIMethods):
+class DipoleRing(_SIAxialMethods):
     """N vertical point dipoles evenly spaced on a horizontal circle (Gans, Jones & Washizu).
 
     Parameters
@@ -1049,48 +1169,15 @@ class DipoleRing(_SIMethods):
         """Diameter of the ring, m."""
         return 2.0 * self.radius_m
 
-    def _evaluate(
-        self, pts: FloatArray, want_field: bool, want_gradient: bool
-    ) -> tuple[FloatArray, FloatArray]:
-        k = MU_0 * self.moment_Am2 / (4.0 * np.pi)
-        n = pts.shape[0]
-        B = np.zeros((n, 3))
-        G = np.zeros((n, 3, 3))
-        eye = np.eye(3)
-        ez = np.array([0.0, 0.0, 1.0])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            for position in self.positions_m:
-                r = pts - position
-                r2 = np.einsum("ij,ij->i", r, r)
-                inv_r2 = 1.0 / r2
-                inv_r3 = inv_r2 / np.sqrt(r2)
-                mr = r[:, 2]  # (m . r) / m for m along z
-                if want_field:
-                    B += (3.0 * (mr * inv_r2)[:, None] * r - ez) * inv_r3[:, None]
-                if want_gradient:
-                    # d/dx_j [3 (m.r) r_i / r^5 - m_i / r^3]
-                    inv_r5 = inv_r3 * inv_r2
-                    G += (
-                        3.0
-                        * inv_r5[:, None, None]
-                        * (
-                            ez[None, :, None] * r[:, None, :]
-                            + r[:, :, None] * ez[None, None, :]
-                            + mr[:, None, None] * eye
-                            - 5.0 * (mr * inv_r2)[:, None, None] * r[:, :, None] * r[:, None, :]
-                        )
-                    )
-        return B * k, G * k
-
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """On-axis ``d^k B_z/dz^k`` (T/m^k), ``k = 0..order``; shape (order + 1, n).
-
-        Exact for any N (and the same for the continuous ring): see the class notes.
-        """
-        order = _require_order(order)
-        u = _heights(heights_m) - self.z_m
-        D = inverse_power_derivatives(u, self.radius_m, 0.5, order + 2)
-        return MU_0 * self.count * self.moment_Am2 / (4.0 * np.pi) * D[2:]
+    def _to_paper(self, scales: Scales) -> DipoleCircle:
+        L = Quantity.LENGTH
+        return DipoleCircle(
+            count=self.count,
+            radius=scales.from_si(L, self.radius_m),
+            moment=scales.from_si(Quantity.SOURCE_DIPOLE, MU_0 * self.moment_Am2),
+            z0=scales.from_si(L, self.z_m),
+            phase_rad=self.phase_rad,
+        )
 
     def to_magpylib(self) -> Any:
         """The same ring as a magpylib Collection of ``misc.Dipole`` objects."""
@@ -1105,7 +1192,7 @@ class DipoleRing(_SIMethods):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CircularCoil(_SIMethods):
+class CircularCoil(_SIAxialMethods):
     """Horizontal circular coil (the paper's current loop) in SI units.
 
     Parameters
@@ -1135,7 +1222,13 @@ class CircularCoil(_SIMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius_m", require_positive("radius_m", self.radius_m, "m"))
-        object.__setattr__(self, "current_A", require_real("current_A", self.current_A, "A"))
+        current = require_real("current_A", self.current_A, "A")
+        if current == 0.0:
+            raise InvalidParameterError(
+                "current_A must be non-zero (units of A): a coil without current has no field; "
+                "got 0.0."
+            )
+        object.__setattr__(self, "current_A", current)
         object.__setattr__(self, "turns", _require_count("turns", self.turns))
         object.__setattr__(self, "z_m", require_real("z_m", self.z_m, "m"))
 
@@ -1154,24 +1247,13 @@ class CircularCoil(_SIMethods):
         """Diameter, m."""
         return 2.0 * self.radius_m
 
-    def _evaluate(
-        self, pts: FloatArray, want_field: bool, want_gradient: bool
-    ) -> tuple[FloatArray, FloatArray]:
-        a = self.radius_m
-        unit = coil_cylindrical_field(
-            np.hypot(pts[:, 0], pts[:, 1]) / a, (pts[:, 2] - self.z_m) / a
+    def _to_paper(self, scales: Scales) -> CurrentLoop:
+        L = Quantity.LENGTH
+        return CurrentLoop(
+            radius=scales.from_si(L, self.radius_m),
+            center_field=scales.from_si(Quantity.FIELD, self.center_field_T),
+            z0=scales.from_si(L, self.z_m),
         )
-        B0 = self.center_field_T
-        cyl = _combine([(unit, B0, B0 / a)])
-        return _axisymmetric_outputs(pts, cyl, want_field, want_gradient)
-
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """On-axis ``d^k B_z/dz^k`` (T/m^k), ``k = 0..order`` (Eq. 18 and its recursion)."""
-        order = _require_order(order)
-        a = self.radius_m
-        u = (_heights(heights_m) - self.z_m) / a
-        scale = self.center_field_T / a ** np.arange(order + 1)
-        return loop_axial_derivatives(u, order) * scale[:, np.newaxis]
 
     def to_magpylib(self) -> Any:
         """The same coil as a magpylib ``current.Circle`` (current N I)."""
@@ -1185,7 +1267,7 @@ class CircularCoil(_SIMethods):
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class MagpylibSource(_SIMethods):
+class MagpylibSource:
     """Any magpylib source (or Collection) as an SI source; gradient by finite differences.
 
     Parameters
@@ -1220,13 +1302,21 @@ class MagpylibSource(_SIMethods):
     def _field(self, pts: FloatArray) -> FloatArray:
         return np.asarray(self.source.getB(pts), dtype=np.float64).reshape(pts.shape[0], 3)
 
-    def _evaluate(
-        self, pts: FloatArray, want_field: bool, want_gradient: bool
-    ) -> tuple[FloatArray, FloatArray]:
-        B = self._field(pts) if want_field else np.empty((0,))
-        G = (
-            _numdiff.gradient(self._field, pts, _numdiff.DEFAULT_RELATIVE_STEP * self.size_m)
-            if want_gradient
-            else np.empty((0,))
-        )
-        return B, G
+    def field_si(self, points_m: ArrayLike) -> FloatArray:
+        """B (shape (n, 3), T) at ``points_m`` (shape (n, 3), m): magpylib's ``getB``."""
+        return self._field(require_points("points_m", points_m, "m"))
+
+    def gradient_si(self, points_m: ArrayLike) -> FloatArray:
+        """``dB_i/dx_j`` (shape (n, 3, 3), T/m) by Richardson differences of ``getB``."""
+        pts = require_points("points_m", points_m, "m")
+        return _numdiff.gradient(self._field, pts, _numdiff.DEFAULT_RELATIVE_STEP * self.size_m)
+
+    def field_and_gradient_si(self, points_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """``field_si`` and ``gradient_si`` together."""
+        pts = require_points("points_m", points_m, "m")
+        return self.field_si(pts), self.gradient_si(pts)
+
+    def in_paper_units(self, scales: Scales) -> InPaperUnits:
+        """This source in the paper's units of ``scales`` (its :class:`InPaperUnits` view:
+        magpylib computes in SI only, so points and fields are converted at each call)."""
+        return InPaperUnits(self, scales)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.polynomial.chebyshev as cheb
@@ -31,13 +31,20 @@ from numpy.typing import ArrayLike
 
 from hovertop._validation import FloatArray, require_finite_array, require_real
 from hovertop.errors import HovertopWarning, InvalidParameterError
-from hovertop.fields.base import cartesian_field, cartesian_gradient, near_axis_field
-from hovertop.fields.composite import _SIMethods
+from hovertop.fields.base import (
+    AxialKernelMethods,
+    cartesian_field,
+    cartesian_gradient,
+    near_axis_field,
+)
+from hovertop.fields.edge import _SIAxialMethods
+from hovertop.units import Quantity, Scales
 
 __all__ = [
     "DEFAULT_SERIES_ORDER",
     "AxialEstimate",
     "AxialProfile",
+    "OnAxisProfile",
     "ProfileFit",
     "fit_axial_profile",
 ]
@@ -74,7 +81,7 @@ def _chebyshev_interpolate(func: Callable[[FloatArray], FloatArray], degree: int
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class AxialProfile(_SIMethods):
+class AxialProfile(_SIAxialMethods):
     """Axisymmetric source given by a Chebyshev expansion of its on-axis B_z on [z_min, z_max].
 
     Parameters
@@ -204,24 +211,91 @@ class AxialProfile(_SIMethods):
             )
         return (z - 0.5 * (self.z_max_m + self.z_min_m)) / self._half_width
 
-    def axial_derivatives_si(self, heights_m: ArrayLike, order: int = 2) -> FloatArray:
-        """``d^k B_z/dz^k`` on the axis, ``k = 0..order``, from the expansion.
+    def _to_paper(self, scales: Scales) -> OnAxisProfile:
+        L = Quantity.LENGTH
+        return OnAxisProfile(
+            coefficients=tuple(scales.from_si(Quantity.FIELD, c) for c in self.coefficients),
+            z_min=scales.from_si(L, self.z_min_m),
+            z_max=scales.from_si(L, self.z_max_m),
+            series_order=self.series_order,
+            scales=scales,
+        )
 
-        Parameters
-        ----------
-        heights_m : array_like, shape (n,)
-            Heights inside [z_min_m, z_max_m], m.
-        order : int
-            Highest derivative.
 
-        Returns
-        -------
-        ndarray, shape (order + 1, n)
-            T/m^k.
-        """
-        order = _require_int("order", order, 0)
-        z = require_finite_array("heights_m", heights_m, "m").ravel()
-        x = self._x("heights_m", z)
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OnAxisProfile(AxialKernelMethods):
+    """Axisymmetric source from a Chebyshev expansion of its on-axis H_z, in the paper's units.
+
+    Parameters
+    ----------
+    coefficients : tuple of float
+        Chebyshev coefficients of H_z in x = (2 z - z_max - z_min)/(z_max - z_min), H0.
+    z_min, z_max : float
+        The interval on which the expansion holds, units of R (z_min < z_max); heights outside
+        it are refused.
+    series_order : int
+        Highest on-axis derivative used by the near-axis series (``field``, ``gradient``).
+    scales : Scales or None
+        The unit system of the SI spec (:class:`AxialProfile`) it was converted from, if any:
+        a height outside the interval is then reported in metres, as the user gave the
+        profile. It changes no value.
+
+    Notes
+    -----
+    The paper-units source of :class:`AxialProfile` (see its notes on accuracy): on the axis
+    the derivatives of the expansion, off it the near-axis series
+    (:func:`~hovertop.fields.base.near_axis_field`) through ``series_order``, one derivative
+    more for the gradient.
+    """
+
+    coefficients: tuple[float, ...]
+    z_min: float
+    z_max: float
+    series_order: int = DEFAULT_SERIES_ORDER
+    scales: Scales | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        coeffs = require_finite_array("coefficients", self.coefficients, "H0").ravel()
+        if coeffs.size == 0:
+            raise InvalidParameterError("coefficients must hold at least one value; got ().")
+        lo = require_real("z_min", self.z_min, "R")
+        hi = require_real("z_max", self.z_max, "R")
+        if not hi > lo:
+            raise InvalidParameterError(
+                f"z_max must be > z_min = {lo:g} (units of R); got {self.z_max!r}."
+            )
+        object.__setattr__(self, "coefficients", tuple(float(c) for c in coeffs))
+        object.__setattr__(self, "z_min", lo)
+        object.__setattr__(self, "z_max", hi)
+        object.__setattr__(self, "series_order", _require_int("series_order", self.series_order, 0))
+
+    @property
+    def height_range(self) -> tuple[float, float]:
+        """Heights (units of R) where the profile is known: its interval, above the base."""
+        return (max(self.z_min, 1e-9), self.z_max)
+
+    @property
+    def _half_width(self) -> float:
+        return 0.5 * (self.z_max - self.z_min)
+
+    def _x(self, name: str, z: FloatArray) -> FloatArray:
+        outside = (z < self.z_min) | (z > self.z_max)
+        if np.any(outside):
+            bad = float(z[outside][0])
+            lo, hi, unit = self.z_min, self.z_max, "R"
+            if self.scales is not None:  # state it in the user's metres
+                name = name.replace("heights", "heights_m").replace("points", "points_m")
+                L = Quantity.LENGTH
+                lo, hi = self.scales.to_si(L, lo), self.scales.to_si(L, hi)
+                bad, unit = self.scales.to_si(L, bad), "m"
+            raise InvalidParameterError(
+                f"{name} must lie in the profile's interval [{lo:g}, {hi:g}] (units of "
+                f"{unit}); got {bad!r}."
+            )
+        return (z - 0.5 * (self.z_max + self.z_min)) / self._half_width
+
+    def _axial(self, z: FloatArray, order: int) -> FloatArray:
+        x = self._x("heights", z)
         c = np.asarray(self.coefficients)
         out = np.empty((order + 1, z.size))
         for k in range(order + 1):
@@ -233,14 +307,14 @@ class AxialProfile(_SIMethods):
         self, pts: FloatArray, want_field: bool, want_gradient: bool
     ) -> tuple[FloatArray, FloatArray]:
         z = pts[:, 2]
-        self._x("points_m[:, 2]", z)
+        self._x("points[:, 2]", z)
         # one derivative beyond series_order so that the gradient is of the same order in rho
-        derivs = self.axial_derivatives_si(z, self.series_order + 1)
+        derivs = self._axial(z, self.series_order + 1)
         cyl = near_axis_field(np.hypot(pts[:, 0], pts[:, 1]), derivs)
         empty = np.empty((0,))
-        B = cartesian_field(pts, cyl) if want_field else empty
+        H = cartesian_field(pts, cyl) if want_field else empty
         G = cartesian_gradient(pts, cyl) if want_gradient else empty
-        return B, G
+        return H, G
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
