@@ -56,37 +56,31 @@ def axial_terms(source: Any) -> FloatArray | None:
     """On-axis profile terms (k, 4) = (kind, z0, a, c) of ``source``; None if not covered.
 
     Covered: hovertop's current loops and superpositions of them (through
-    :func:`hovertop.fastpath.loop_table`), and, in the paper's units
-    (:class:`hovertop.fields.composite.InPaperUnits`), a ``CircularCoil`` or an axially
-    magnetised ``CylinderMagnet`` (disk or ring).
+    :func:`hovertop.fastpath.loop_table`; a ``CircularCoil`` in the paper's units is a
+    ``CurrentLoop``), and an axially magnetised ``MagnetizedCylinder`` (disk or ring, a
+    ``CylinderMagnet`` in the paper's units), also through
+    :class:`hovertop.fields.edge.InPaperUnits`.
     """
     from hovertop.errors import InvalidParameterError
     from hovertop.fastpath import loop_table
+    from hovertop.fields import InPaperUnits, MagnetizedCylinder
 
+    if isinstance(source, InPaperUnits) and source.paper is not None:
+        source = source.paper
     try:
         loops = loop_table(source)
     except InvalidParameterError:
         loops = None
     if loops is not None:
         return np.array([[_LOOP, z0, a, c] for a, z0, c in loops.tolist()])
-    inner = getattr(source, "source", None)
-    scales = getattr(source, "scales", None)
-    if inner is None or scales is None:
-        return None
-    R = float(scales.length_m)
-    B0 = float(scales.field_T)
-    kind = type(inner).__name__
-    if kind == "CircularCoil":
-        return np.array([[_LOOP, inner.z_m / R, inner.radius_m / R, inner.center_field_T / B0]])
-    if kind == "CylinderMagnet":
-        half_J = 0.5 * inner.polarization_T / B0
+    if isinstance(source, MagnetizedCylinder):
+        half_J = 0.5 * source.polarization
         rows = []
-        radii = [(inner.radius_m, 1.0)]
-        if inner.inner_radius_m > 0.0:
-            radii.append((inner.inner_radius_m, -1.0))
-        for radius, sign in radii:
-            rows.append([_EDGE, inner.z_bottom_m / R, radius / R, sign * half_J])
-            rows.append([_EDGE, inner.z_top_m / R, radius / R, -sign * half_J])
+        bottom = source.z_center - 0.5 * source.thickness
+        top = source.z_center + 0.5 * source.thickness
+        for radius, sign in source._radii():
+            rows.append([_EDGE, bottom, radius, sign * half_J])
+            rows.append([_EDGE, top, radius, -sign * half_J])
         return np.array(rows)
     return None
 

@@ -534,7 +534,7 @@ def _equivalent_loop(source: Any, height: float) -> tuple[CurrentLoop, float]:
     and the height above it (R): the fast path integrates loops only."""
     from hovertop.design import equivalent_loop
 
-    if isinstance(source, CurrentLoop):
+    if isinstance(source, CurrentLoop) and source.z0 == 0.0:
         return source, height
     f = source.axial_field(height)
     coil, h = equivalent_loop(f.H, f.dH, f.d2H)
