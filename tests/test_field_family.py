@@ -82,7 +82,7 @@ SPECS: dict[str, Any] = {
     "dipole-ring": DipoleRing(count=5, radius_m=0.025, moment_Am2=-1.5, z_m=-0.004, phase_rad=0.3),
 }
 #: the class of the paper-units family each spec converts into
-FAMILY = {
+FAMILY: dict[str, Any] = {
     "cylinder": MagnetizedCylinder,
     "ring": MagnetizedCylinder,
     "cuboid": MagnetizedCuboid,
@@ -178,7 +178,7 @@ def test_mixed_superposition_of_a_loop_and_a_converted_magnet() -> None:
     assert _rel(Gc, G) < KERNEL_RTOL
     f = total.axial_field(1.0)
     parts = loop.axial_field(1.0).H + ring.in_paper_units(SCALES).axial_field(1.0).H
-    assert f.H == pytest.approx(parts, rel=1e-15)
+    assert math.isclose(f.H, parts, rel_tol=1e-15)  # two sums of the same three numbers
 
 
 def test_families_do_not_mix_unconverted() -> None:
@@ -222,7 +222,7 @@ def test_sum_and_tilt_of_specs_are_specs() -> None:
 
 _SRC = Path(__file__).resolve().parent.parent / "src" / "hovertop"
 #: modules that build or read field sources; none of them may convert units by hand
-_FIELD_MODULES = sorted((_SRC / "fields").glob("*.py")) + [_SRC / "compiled_fields.py"]
+_FIELD_MODULES = [*sorted((_SRC / "fields").glob("*.py")), _SRC / "compiled_fields.py"]
 #: attributes of a Scales that carry a unit's size: reading them means converting by hand
 _UNIT_ATTRIBUTES = {"length_m", "field_T", "moment_Am2", "factor", "omega0", "mass_kg"}
 

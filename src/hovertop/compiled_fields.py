@@ -733,7 +733,7 @@ _NOT_COMPILABLE = (
     "MagnetizedCylinder and rings, PointDipole, DipoleCircle, OnAxisProfile, loops given by "
     "radius/center_field/z0, and superpositions of these, i.e. CircularCoil, CylinderMagnet, "
     "DipoleRing and AxialProfile converted by in_paper_units(scales); tilted or "
-    "non-axisymmetric sources are not). Use method=\"reference\" (scipy on "
+    'non-axisymmetric sources are not). Use method="reference" (scipy on '
     "hovertop.dynamics.rhs), which evaluates the source itself."
 )
 

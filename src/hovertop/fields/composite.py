@@ -56,7 +56,7 @@ def _name(source: object) -> str:
 
 
 def _family(source: object) -> str | None:
-    """"si", "paper" or None (not a field source) for a member of a combinator."""
+    """The family of a combinator's member: "si", "paper", or None (not a field source)."""
     if isinstance(source, Superposition | Tilted):
         return "si" if source._si else "paper"
     if isinstance(source, FieldSource):

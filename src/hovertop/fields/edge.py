@@ -314,4 +314,3 @@ class InPaperUnits:
         """H, H', H'' on the axis at ``height`` (units of R): the paper's Eq. (2) inputs."""
         H, dH, d2H = self.axial_derivatives([require_real("height", height, "R")], 2)[:, 0]
         return AxialField(H=float(H), dH=float(dH), d2H=float(d2H))
-

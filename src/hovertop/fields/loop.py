@@ -240,7 +240,6 @@ def coil_cylindrical_field(rho: FloatArray, z: FloatArray) -> CylindricalField:
     return CylindricalField(**fields)
 
 
-
 @dataclass(frozen=True, slots=True)
 class CurrentLoop:
     """Horizontal circular current loop (the paper's base, Sec. 3), centred on the z axis.
