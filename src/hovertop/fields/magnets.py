@@ -1,12 +1,20 @@
-"""Real bases in SI units: magnetised cylinders, disks and rings, plates, dipole rings, coils.
+"""Real bases: magnetised cylinders, disks and rings, plates, dipole rings, coils.
 
-Every source here is an SI source (:class:`~hovertop.fields.composite.SIFieldSource`): it is
-described by its dimensions in metres and its polarisation J = mu0 M in tesla (for a permanent
-magnet, its remanence B_r), lies on the z axis, and returns the flux density B in tesla at
-points given in metres (``field_si``), its gradient ``dB_i/dx_j`` in T/m (``gradient_si``,
-closed form) and, for the axisymmetric ones, the on-axis derivatives ``d^k B_z/dz^k`` in
-T/m^k to any order (``axial_derivatives_si``, closed form). ``in_paper_units(scales)`` views
-a source in the paper's units (:class:`~hovertop.fields.composite.InPaperUnits`).
+Each base exists as one source of the paper-units family (:class:`MagnetizedCylinder`,
+:class:`MagnetizedCuboid`, :class:`DipoleCircle`; a coil is a
+:class:`~hovertop.fields.loop.CurrentLoop`): lengths in R, polarisation and fields in H0 = B0,
+with ``field``, ``gradient`` (closed form), ``field_and_gradient`` and the on-axis derivatives
+``axial_derivatives`` to any order (closed form). The kernels and these classes are the only
+implementation.
+
+Users describe a base by its **SI spec** (:class:`CylinderMagnet`, :class:`CuboidMagnet`,
+:class:`DipoleRing`, :class:`CircularCoil`): dimensions in metres, polarisation J = mu0 M in
+tesla (for a permanent magnet, its remanence B_r), current in amperes, on the z axis.
+``spec.in_paper_units(scales)`` converts it into the family (every number through
+:class:`hovertop.units.Scales`); its ``field_si`` (B in T at points in m), ``gradient_si``
+(T/m), ``field_and_gradient_si`` and ``axial_derivatives_si`` (T/m^k) are the shared SI edge of
+:mod:`hovertop.fields.edge`, that source evaluated in :data:`hovertop.units.SI_UNITS`.
+:class:`MagpylibSource` wraps a magpylib object (SI only; :class:`InPaperUnits` converts it).
 
 B, not H, is returned everywhere, inside the magnets too; outside them B = mu0 H, and the
 energy of the top is -mu . B with mu in A m^2.
@@ -1200,7 +1208,8 @@ class CircularCoil(_SIAxialMethods):
     radius_m : float
         Radius a, m (> 0).
     current_A : float
-        Current, A (positive: counter-clockwise seen from +z, field along +z at the centre).
+        Current, A (non-zero; positive: counter-clockwise seen from +z, field along +z at the
+        centre).
     turns : int
         Number of turns N (>= 1), all at the same radius and height.
     z_m : float
@@ -1208,9 +1217,9 @@ class CircularCoil(_SIAxialMethods):
 
     Notes
     -----
-    The kernel is the paper's loop (:mod:`hovertop.fields.loop`, Eq. 18 on the axis), scaled
-    by the centre field ``B(0) = mu0 N I / (2 a)``, with the faster series switch of
-    :func:`coil_cylindrical_field`. In the paper's units with
+    Its source in the paper's units is the paper's loop (:class:`CurrentLoop`, Eq. 18 on the
+    axis, kernel :func:`coil_cylindrical_field`) with radius a/R, centre field
+    ``B(0) = mu0 N I / (2 a)`` over B0 and plane z_m/R. With
     ``Scales(length_m=a, field_T=|B(0)|, ...)`` this is ``CurrentLoop(radius=1,
     center_field=sign(I))``.
     """

@@ -15,7 +15,10 @@ measures.
   :class:`ProfileFit` that reports B, B', B'' at any height with standard uncertainties from
   the fit's covariance (:meth:`ProfileFit.estimate`).
 
-SI units throughout: heights in metres, B in tesla, derivatives in T/m^k.
+:class:`AxialProfile` and :class:`ProfileFit` are in SI units (heights in metres, B in tesla,
+derivatives in T/m^k); ``AxialProfile.in_paper_units(scales)`` is the same expansion as an
+:class:`OnAxisProfile` of the paper-units family (heights in R, H in H0), which computes every
+value (the SI methods evaluate it in :data:`hovertop.units.SI_UNITS`).
 """
 
 from __future__ import annotations
