@@ -284,7 +284,10 @@ def bisect_edges(
             pts = (0.5 * (a[active] + b[active]))[:, None]
         else:
             pts = a[active, None] + (b - a)[active, None] * fractions  # (k, sections - 1)
-        stuck = (pts[:, 0] == a[active]) | (pts[:, -1] == b[active])
+        middle = 0.5 * (a[active] + b[active])
+        crowded = (pts[:, 0] == a[active]) | (pts[:, -1] == b[active])
+        pts[crowded] = middle[crowded, None]  # too narrow to multisect: bisect
+        stuck = (middle == a[active]) | (middle == b[active])
         if np.all(stuck):
             break  # the brackets are as narrow as floats allow
         flags = np.asarray(holds(pts.ravel()), dtype=bool).reshape(pts.shape)
