@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
 from hovertop._validation import FloatArray, require_positive, require_real
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.fields.base import AxisymmetricSource
+from hovertop.scan import grid_roots, refine_root, sign_changes
 
 __all__ = [
     "Equilibria",
@@ -124,7 +124,9 @@ def maximum_lift(
     hi = heights[min(i + 1, heights.size - 1)]
     curvature = _vertical_curvature(source, [lo, hi])
     if curvature[0] * curvature[1] < 0:  # the maximum of the lift is where d^2|H|/dz^2 = 0
-        h_star = brentq(lambda h: float(_vertical_curvature(source, [h])[0]), lo, hi, xtol=1e-14)
+        h_star = refine_root(
+            lambda h: float(_vertical_curvature(source, [h])[0]), lo, hi, xtol=1e-14
+        )
     else:
         h_star = float(heights[i])
     return LiftMaximum(lift=float(lift(source, [h_star], moment)[0]), height=float(h_star))
@@ -143,7 +145,7 @@ def vertical_stability_height(
     curvature = _vertical_curvature(source, heights)
     if curvature[0] > 0:  # stable from the lowest height searched up (e.g. a tall magnet)
         return float(heights[0])
-    change = np.nonzero(np.diff(np.sign(curvature)) > 0)[0]
+    change = sign_changes(curvature, direction=1)
     if change.size == 0:
         raise NoEquilibriumError(
             "the field has no height range with d2|H|/dz2 > 0 on the axis (H'' < 0 in the "
@@ -151,13 +153,11 @@ def vertical_stability_height(
             "height is vertically stable (Eq. 11)."
         )
     i = int(change[0])
-    return float(
-        brentq(
-            lambda h: float(_vertical_curvature(source, [h])[0]),
-            heights[i],
-            heights[i + 1],
-            xtol=1e-15,
-        )
+    return refine_root(
+        lambda h: float(_vertical_curvature(source, [h])[0]),
+        float(heights[i]),
+        float(heights[i + 1]),
+        xtol=1e-15,
     )
 
 
@@ -184,23 +184,10 @@ def scanned_roots(
     """Roots of ``residual`` (vectorised over heights) bracketed on ``grid``, refined by brentq.
 
     Every sign change between neighbouring grid points gives one root (a grid point where
-    the residual is exactly zero counts once). Used for the force balance Eq. (8) of the
-    point dipole and of the finite magnet.
+    the residual is exactly zero counts once): :func:`hovertop.scan.grid_roots`. Used for
+    the force balance Eq. (8) of the point dipole and of the finite magnet.
     """
-    values = residual(grid)
-    roots: list[float] = []
-    for i in np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) <= 0)[0]:
-        if values[i] == 0.0:
-            roots.append(float(grid[i]))
-            continue
-        if values[i + 1] == 0.0:
-            continue
-        roots.append(
-            float(
-                brentq(lambda z: float(residual(np.array([z]))[0]), grid[i], grid[i + 1], xtol=xtol)
-            )
-        )
-    return roots
+    return [float(h) for h in grid_roots(residual, grid, xtol=xtol)]
 
 
 def equilibrium_heights(
