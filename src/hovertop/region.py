@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
 from hovertop._validation import FloatArray, require_finite_array, require_positive
 from hovertop.equilibrium import heights_of, lift, vertical_stability_height
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxisymmetricSource
+from hovertop.scan import bisect_edge, grid_roots, indicator_intervals
 from hovertop.stability import (
     BoundaryBranches,
     Window,
@@ -139,51 +139,14 @@ def _first_root(
     fn: Callable[[FloatArray], FloatArray], grid: FloatArray, *, xtol: float = 1e-15
 ) -> float | None:
     """Smallest root of ``fn`` bracketed by a sign change on ``grid`` (NaNs skipped)."""
-    values = fn(grid)
-    ok = ~np.isnan(values[:-1]) & ~np.isnan(values[1:])
-    change = np.nonzero(ok & (np.sign(values[:-1]) * np.sign(values[1:]) < 0))[0]
-    if change.size == 0:
-        return None
-    i = int(change[0])
-    return float(brentq(lambda x: float(fn(np.array([x]))[0]), grid[i], grid[i + 1], xtol=xtol))
-
-
-def _bisect_boundary(indicator: Callable[[float], bool], inside: float, outside: float) -> float:
-    """Boundary between a point where ``indicator`` holds and one where it does not."""
-    for _ in range(_BISECTIONS):
-        middle = 0.5 * (inside + outside)
-        if indicator(middle):
-            inside = middle
-        else:
-            outside = middle
-    return float(0.5 * (inside + outside))
+    roots = grid_roots(fn, grid, xtol=xtol, cells=lambda i: i[:1])
+    return float(roots[0]) if roots.size else None
 
 
 #: Multisection of a boundary: points per round and rounds (32^-11 of a 5e-4 R cell is below
 #: the rounding of a height, as the 60 bisections are; one vectorised call per round).
 _SECTIONS = 32
 _SECTION_ROUNDS = 11
-
-
-def _multisect_boundary(
-    indicator: Callable[[FloatArray], np.ndarray], inside: float, outside: float
-) -> float:
-    """:func:`_bisect_boundary` with ``_SECTIONS - 1`` points judged at once per round.
-
-    The bracket shrinks to the first change of ``indicator`` seen from ``inside``.
-    """
-    fractions = np.arange(1, _SECTIONS) / _SECTIONS
-    for _ in range(_SECTION_ROUNDS):
-        pts = inside + (outside - inside) * fractions
-        flags = np.asarray(indicator(pts), dtype=bool)
-        if flags.all():
-            inside = float(pts[-1])
-            continue
-        k = int(np.argmin(flags))  # first point where it fails
-        outside = float(pts[k])
-        if k > 0:
-            inside = float(pts[k - 1])
-    return float(0.5 * (inside + outside))
 
 
 @dataclass(frozen=True, slots=True)
@@ -222,9 +185,15 @@ def critical_heights(source: AxisymmetricSource, top: Top | FixedInertia) -> Cri
             return None
         if first:
             i = int(idx[0])
-            return None if i == 0 else _bisect_boundary(test, grid[i], grid[i - 1])
+            return (
+                None if i == 0 else bisect_edge(test, grid[i], grid[i - 1], max_rounds=_BISECTIONS)
+            )
         i = int(idx[-1])
-        return None if i + 1 == grid.size else _bisect_boundary(test, grid[i], grid[i + 1])
+        return (
+            None
+            if i + 1 == grid.size
+            else bisect_edge(test, grid[i], grid[i + 1], max_rounds=_BISECTIONS)
+        )
 
     # h_c1: where the branch Omega_min2 first exists (equal to the adiabatic lateral limit,
     # which hovertop.adiabatic finds independently from the curvature of E_eff)
@@ -253,23 +222,15 @@ def height_windows(source: AxisymmetricSource, top: Top | FixedInertia) -> tuple
     h_min = vertical_stability_height(source)
     grid = np.linspace(h_min, _search_top(source, h_min), _SEARCH_POINTS)
     stable = stability_region(source, top, grid).stable
-    stable[0] = False  # H'' = 0 exactly at h_min: marginal
-    windows: list[Window] = []
+    stable[0] = stable[1]  # H'' = 0 exactly at h_min (marginal): a window there starts at h_min
 
     def exists(h: FloatArray) -> np.ndarray:
         return stability_region(source, top, h).stable
 
-    start: float | None = None
-    for i in range(1, grid.size):
-        if stable[i] and not stable[i - 1]:
-            start = h_min if i == 1 else _multisect_boundary(exists, grid[i], grid[i - 1])
-        if not stable[i] and stable[i - 1] and start is not None:
-            end = _multisect_boundary(exists, grid[i - 1], grid[i])
-            windows.append(Window(float(start), float(end), quantity="height", unit="R"))
-            start = None
-    if start is not None:
-        windows.append(Window(start, float(grid[-1]), quantity="height", unit="R"))
-    return tuple(windows)
+    edges = indicator_intervals(
+        exists, grid, flags=stable, sections=_SECTIONS, max_rounds=_SECTION_ROUNDS
+    )
+    return tuple(Window(float(a), float(b), quantity="height", unit="R") for a, b in edges)
 
 
 @dataclass(frozen=True, slots=True)
