@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
 from hovertop._validation import FloatArray, require_points
 from hovertop.equilibrium import heights_of, vertical_stability_height
 from hovertop.errors import NoEquilibriumError
 from hovertop.fields.base import AxialField, AxisymmetricSource, FieldSource
+from hovertop.scan import refine_root, sign_changes
 from hovertop.top import Top
 
 __all__ = [
@@ -104,11 +104,13 @@ def lateral_stability_limit(
 
     heights = np.linspace(h_min, height_range[1], 4001)[1:]
     values = lateral(heights)
-    change = np.nonzero((values[:-1] > 0) & (values[1:] <= 0))[0]
+    change = sign_changes(values, direction=-1)
     if change.size == 0:
         raise NoEquilibriumError(
             "the adiabatic lateral stiffness does not change sign above h_min "
             f"= {h_min:.6g} R within the heights searched."
         )
     i = int(change[0])
-    return float(brentq(lambda h: float(lateral([h])[0]), heights[i], heights[i + 1], xtol=1e-15))
+    return refine_root(
+        lambda h: float(lateral([h])[0]), float(heights[i]), float(heights[i + 1]), xtol=1e-15
+    )
