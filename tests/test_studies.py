@@ -37,8 +37,8 @@ def test_sign_changes_directions_and_exact_zeros() -> None:
 
 @pytest.mark.parametrize("vectorised", [False, True])
 def test_roots_of_sin(vectorised: bool) -> None:
-    # sin has its zeros at k pi: every one in (0.1, 20) is found, to the xtol asked (1e-13;
-    # the Illinois stop is on the step, so it gets 10 x that as its bound)
+    # sin has its zeros at k pi: every one in (0.1, 20) is found, to the xtol asked (1e-13,
+    # plus the rounding of k pi)
     roots = grid_roots(np.sin, np.linspace(0.1, 20.0, 200), xtol=1e-13, vectorised=vectorised)
     exact = np.pi * np.arange(1, 7)
     assert roots.shape == exact.shape
@@ -103,7 +103,8 @@ def test_scalar_and_vectorised_bisection_agree_with_the_edge() -> None:
     exact = np.array([edge, 5 * edge])
     for sections in (2, 16):
         a, b = bisect_edges(inside, [0.5, 0.5], [0.0, 1.0], sections=sections)
-        assert np.all(inside(a)) and not np.any(inside(b))
+        assert np.all(inside(a))
+        assert not np.any(inside(b))
         assert np.all(np.abs(b - a) <= 2 * np.spacing(exact))
         assert np.all(np.abs(0.5 * (a + b) - exact) <= 2 * np.spacing(exact))
     with pytest.raises(InvalidParameterError, match="sections must be"):
@@ -119,15 +120,14 @@ def test_expand_bracket() -> None:
     assert expand_bracket(lambda x: x < 0.1, 0.25, 200.0) == (0.0, 0.25)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(
     st.lists(st.floats(-50.0, 50.0), min_size=1, max_size=6, unique=True),
     st.booleans(),
 )
 def test_every_root_is_within_xtol_of_a_true_root(zeros: list[float], vectorised: bool) -> None:
     # a polynomial with simple roots at ``zeros`` scanned on a grid: each returned root lies
-    # within the tolerance of a true one (xtol 1e-9 relative to the scale 50; the Illinois
-    # stop is on the step, so 10 x), and the roots come in increasing order
+    # within the tolerance of a true one (xtol 1e-9), and the roots come in increasing order
     zs = np.array(sorted(zeros))
 
     def poly(x: np.ndarray) -> np.ndarray:
@@ -135,14 +135,14 @@ def test_every_root_is_within_xtol_of_a_true_root(zeros: list[float], vectorised
 
     grid = np.linspace(-60.0, 60.0, 997)
     roots = grid_roots(poly, grid, xtol=1e-9, vectorised=vectorised)
-    assert np.all(np.diff(roots) >= 0)
+    assert np.all(np.diff(roots) >= -1e-9)  # in order, to the tolerance (a near-double root)
     for r in roots:
-        assert np.min(np.abs(zs - r)) <= 1e-8
+        assert np.min(np.abs(zs - r)) <= 1e-9
     # every root farther than a grid cell from the others changes sign and is found
     cell = grid[1] - grid[0]
     isolated = [z for z in zs if np.sum(np.abs(zs - z) < 2 * cell) == 1]
     for z in isolated:
-        assert np.min(np.abs(roots - z)) <= 1e-8
+        assert np.min(np.abs(roots - z)) <= 1e-9
 
 
 @settings(max_examples=60, deadline=None)

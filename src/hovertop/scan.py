@@ -52,8 +52,9 @@ FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 BoolArray = npt.NDArray[np.bool_]
 
-#: Iterations of the vectorised regula falsi before it stops (it converges in ~10).
-_ILLINOIS_ITERATIONS = 60
+#: Steps of the vectorised regula falsi at most (it converges in ~10; with the bisection
+#: safeguard a bracket at least halves every three steps, so 200 reach any float spacing).
+_ILLINOIS_ITERATIONS = 200
 #: Rounds of bisection before :func:`bisect_edge` gives up shrinking (2^-200 of any bracket
 #: is far below the spacing of floats, so the no-progress test ends the loop first).
 _MAX_ROUNDS = 200
@@ -80,7 +81,10 @@ def sign_changes(values: ArrayLike, direction: int = 0) -> IntArray:
     """
     f = np.asarray(values, dtype=float)
     left, right = f[:-1], f[1:]
-    cell = (left != 0.0) & (left * right <= 0.0) & ~np.isnan(left) & ~np.isnan(right)
+    # signs, not the product of the values: that underflows to 0 for tiny values
+    cell = (
+        (left != 0.0) & (np.sign(left) * np.sign(right) <= 0.0) & ~np.isnan(left) & ~np.isnan(right)
+    )
     if direction == 1:
         cell &= left < 0.0
     elif direction == -1:
@@ -91,7 +95,14 @@ def sign_changes(values: ArrayLike, direction: int = 0) -> IntArray:
 
 
 def refine_root(
-    fn: Callable[[float], float], a: float, b: float, *, xtol: float, rtol: float | None = None
+    fn: Callable[[float], float],
+    a: float,
+    b: float,
+    *,
+    xtol: float,
+    rtol: float | None = None,
+    fa: float | None = None,
+    fb: float | None = None,
 ) -> float:
     """The root of a scalar function in the bracket [a, b] (f(a), f(b) of opposite signs).
 
@@ -99,9 +110,11 @@ def refine_root(
     -inf where a barrier does not exist; an infinity counts with its sign), the bracket is
     first bisected on the sign of f until both ends are finite, then brentq finishes; if an
     end stays infinite down to a bracket of ``xtol``, the finite end is returned. f must not
-    be NaN. Units: those of a, b.
+    be NaN. ``fa``, ``fb``: f(a) and f(b) where the caller has them (saves two calls).
+    Units: those of a, b.
     """
-    fa, fb = float(fn(a)), float(fn(b))
+    fa = float(fn(a)) if fa is None else float(fa)
+    fb = float(fn(b)) if fb is None else float(fb)
     while not (math.isfinite(fa) and math.isfinite(fb)):
         if abs(b - a) <= xtol:
             return float(b if math.isfinite(fb) else a)
@@ -134,18 +147,32 @@ def _illinois(
     fb: FloatArray,
     xtol: float,
 ) -> FloatArray:
-    """Regula falsi with the Illinois modification on every bracket at once."""
+    """Regula falsi with the Illinois modification on every bracket at once.
+
+    Each bracket [a, b] keeps a sign change; it is done when |b - a| <= xtol or f(b) = 0, so
+    its root is within ``xtol`` of the returned b. A bracket that has not halved in two
+    steps takes a bisection step (the safeguard that bounds the steps for flat functions).
+    """
+    width = np.abs(b - a)
+    before = np.full_like(width, np.inf)  # the width one step ago
+    long_before = np.full_like(width, np.inf)  # and two steps ago
+    done = (width <= xtol) | (fb == 0.0)
     for _ in range(_ILLINOIS_ITERATIONS):
+        if np.all(done):
+            break
         with np.errstate(invalid="ignore", divide="ignore"):
             c = b - fb * (b - a) / (fb - fa)
-        c = np.where(np.isfinite(c), c, 0.5 * (a + b))
-        step = np.abs(c - b)
-        fc = fn(c)
+        slow = width > 0.5 * long_before
+        bisect = slow | ~np.isfinite(c) | (c == a) | (c == b)
+        c = np.where(bisect, 0.5 * (a + b), c)
+        fc = np.where(done, fb, fn(np.where(done, b, c)))
         swap = np.sign(fc) != np.sign(fb)
-        a, fa = np.where(swap, b, a), np.where(swap, fb, 0.5 * fa)  # Illinois: halve the end kept
-        b, fb = c, fc
-        if np.all((step <= xtol) | (np.abs(b - a) <= xtol) | (fb == 0.0)):
-            break
+        keep_fa = np.where(bisect, fa, 0.5 * fa)  # Illinois: halve the value of the end kept
+        new_a, new_fa = np.where(swap, b, a), np.where(swap, fb, keep_fa)
+        a, fa = np.where(done, a, new_a), np.where(done, fa, new_fa)
+        b, fb = np.where(done, b, c), np.where(done, fb, fc)
+        long_before, before, width = before, width, np.abs(b - a)
+        done |= (width <= xtol) | (fb == 0.0)
     return b
 
 
@@ -176,13 +203,14 @@ def grid_roots(
     vectorised : bool
         False: each bracket refined by brentq (:func:`refine_root`) with f called at one point
         at a time. True: all brackets refined together by regula falsi (Illinois), one call
-        of f per step (~10 steps); it stops when every bracket is narrower than ``xtol`` or
-        its last step was, so each root is good to about ``xtol``.
+        of f per step (~10 steps); it stops when every bracket is narrower than ``xtol``, so
+        each root is within ``xtol`` of a true one either way.
 
     Returns
     -------
     ndarray, shape (k,)
-        The roots in the grid's order. A grid point where f is exactly zero is a root.
+        The roots in the grid's order (two roots closer than ``xtol``, in neighbouring cells,
+        may come out in either order). A grid point where f is exactly zero is a root.
     """
     x = np.asarray(grid, dtype=float)
     values = np.asarray(fn(x), dtype=float)
