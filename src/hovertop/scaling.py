@@ -38,7 +38,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from scipy import constants
-from scipy.optimize import brentq
 
 from hovertop._validation import require_positive
 from hovertop.errors import InvalidParameterError
@@ -49,6 +48,7 @@ from hovertop.intrinsic import (
     spin_windows_with_intrinsic,
 )
 from hovertop.presets import LEVITRON_TOP_SIMON, TopSI
+from hovertop.scan import refine_root
 from hovertop.si import LocalFieldTop
 from hovertop.stability import spin_windows
 
@@ -273,7 +273,7 @@ def scale_alone(
     elif gb == 0.0:
         root = hi
     elif ga * gb < 0.0:
-        root = math.exp(brentq(gap, a, b, xtol=1e-12, rtol=1e-13))
+        root = math.exp(refine_root(gap, a, b, xtol=1e-12, rtol=1e-13, fa=ga, fb=gb))
     return ScalingStudy(
         scale_alone=root,
         scale_alone_closed_form=closed,
