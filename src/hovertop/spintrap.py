@@ -53,7 +53,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import constants
-from scipy.optimize import brentq
 from scipy.special import logsumexp
 
 from hovertop._validation import require_positive
@@ -62,6 +61,7 @@ from hovertop.equilibrium import equilibrium_mass, vertical_stability_height
 from hovertop.errors import InvalidParameterError, VerticallyUnstableError
 from hovertop.fields.loop import CurrentLoop
 from hovertop.intrinsic import BOHR_MAGNETON
+from hovertop.scan import refine_root
 from hovertop.stability import spin_windows
 from hovertop.top import Top
 from hovertop.units import Quantity, Scales
@@ -434,7 +434,7 @@ def loop_radius_for_lifetime(
             f"there runs from 10^{fa + target:.3g} to 10^{fb + target:.3g} s, not through "
             f"{lifetime_s:g} s."
         )
-    return float(10.0 ** brentq(f, a, b, xtol=1e-10))
+    return float(10.0 ** refine_root(f, a, b, xtol=1e-10, fa=fa, fb=fb))
 
 
 # --------------------------------------------------------------------------------------------
