@@ -181,6 +181,7 @@ def grid_roots(
     grid: ArrayLike,
     *,
     xtol: float,
+    values: ArrayLike | None = None,
     rtol: float | None = None,
     direction: int = 0,
     cells: Callable[[IntArray], IntArray] | None = None,
@@ -196,6 +197,8 @@ def grid_roots(
         Increasing or decreasing points at which f is scanned (one call).
     xtol, rtol : float
         Tolerances of the refinement, absolute (units of the grid) and relative.
+    values : array_like, shape (n,), optional
+        f on the grid, when the caller has it already (then the scan costs no call).
     direction : {0, 1, -1}
         Which sign changes count (:func:`sign_changes`), along the grid's order.
     cells : callable, optional
@@ -213,7 +216,7 @@ def grid_roots(
         may come out in either order). A grid point where f is exactly zero is a root.
     """
     x = np.asarray(grid, dtype=float)
-    values = np.asarray(fn(x), dtype=float)
+    values = np.asarray(fn(x) if values is None else values, dtype=float)
     idx = sign_changes(values, direction)
     if cells is not None:
         idx = cells(idx)
