@@ -57,6 +57,7 @@ from hovertop.region import (
     mass_window,
     stability_region,
 )
+from hovertop.scan import grid_roots
 from hovertop.stability import (
     mode_frequencies,
     secular_coefficients,
@@ -394,21 +395,14 @@ def _hover_roots(source: Any, mass: float, moment: float) -> FloatArray:
     field = np.sign(source.axial_derivatives(grid, 0)[0])
     # a sign change of the lift where the field itself changes sign is a kink of |H|, not a
     # balance (equilibrium_heights drops those after refining them)
-    idx = np.nonzero((np.sign(r[:-1]) * np.sign(r[1:]) < 0) & (field[:-1] == field[1:]))[0]
-    exact = grid[:-1][r[:-1] == 0.0]
-    a, b, fa, fb = grid[idx], grid[idx + 1], r[idx], r[idx + 1]
-    for _ in range(60):
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = b - fb * (b - a) / (fb - fa)
-        c = np.where(np.isfinite(c), c, 0.5 * (a + b))
-        step = np.abs(c - b)
-        fc = lift(source, c, moment) - mass
-        swap = np.sign(fc) != np.sign(fb)
-        a, fa = np.where(swap, b, a), np.where(swap, fb, 0.5 * fa)  # Illinois: halve the end kept
-        b, fb = c, fc
-        if np.all((step <= _HOVER_XTOL) | (np.abs(b - a) <= _HOVER_XTOL) | (fb == 0.0)):
-            break
-    roots = np.sort(np.concatenate([exact, b]))
+    roots = grid_roots(
+        lambda h: lift(source, h, moment) - mass,
+        grid,
+        values=r,
+        xtol=_HOVER_XTOL,
+        cells=lambda i: i[field[i] == field[i + 1]],
+        vectorised=True,
+    )
     if roots.size:  # a sign change at a kink of |H| (the field passing zero) is no balance
         keep = np.abs(lift(source, roots, moment) - mass) <= 1e-9 * max(1.0, mass)
         roots = roots[keep]
