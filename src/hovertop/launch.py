@@ -71,6 +71,7 @@ from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
+from hovertop.scan import refine_root, sign_changes
 from hovertop.stability import spin_windows
 from hovertop.top import Top
 
@@ -295,20 +296,18 @@ def _offset_release(
     H, G = _field_gradient(source, pts)
     n = H / np.linalg.norm(H, axis=1)[:, np.newaxis]
     dEdz = top.mass + top.moment * np.einsum("ki,ki->k", n, G[:, :, 2])
-    change = np.nonzero((dEdz[:-1] > 0) & (dEdz[1:] <= 0))[0]
+    change = sign_changes(dEdz, direction=-1)
     if change.size == 0:
         raise NoEquilibriumError(
             f"at the offset {rho:.4g} R the lift never exceeds the weight below the hover "
             f"point h = {h:.6g} R."
         )
     k = int(change[-1])
-    return float(
-        optimize.brentq(
-            lambda x: float(_energy_gradient(source, top, np.array([rho, x]))[1]),
-            z[k],
-            z[k + 1],
-            xtol=1e-13,
-        )
+    return refine_root(
+        lambda x: float(_energy_gradient(source, top, np.array([rho, x]))[1]),
+        float(z[k]),
+        float(z[k + 1]),
+        xtol=1e-13,
     )
 
 
