@@ -324,20 +324,18 @@ def release_height(
     # where it no longer does, then brentq; one vectorised call of the axial field
     z = h * (1.0 - np.geomspace(1e-7, 1.0 - 1e-3, 600))
     excess = lift(source, z, top.moment) - top.mass
-    down = np.nonzero(excess <= 0.0)[0]
+    down = sign_changes(excess, direction=-1)
     if down.size == 0 or not excess[0] > 0.0:
         raise NoEquilibriumError(
             f"the lift never falls below the weight under the hover point h = {h:.6g} R: the "
             "plate cannot carry the top up to the trap from below."
         )
-    k = int(down[0])
-    return float(
-        optimize.brentq(
-            lambda x: float(lift(source, [x], top.moment)[0]) - top.mass,
-            z[k],
-            z[k - 1],
-            xtol=1e-14,
-        )
+    k = int(down[0]) + 1
+    return refine_root(
+        lambda x: float(lift(source, [x], top.moment)[0]) - top.mass,
+        float(z[k]),
+        float(z[k - 1]),
+        xtol=1e-14,
     )
 
 
