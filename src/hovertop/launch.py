@@ -71,7 +71,7 @@ from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
-from hovertop.scan import refine_root, sign_changes
+from hovertop.scan import refine_root, runs, sign_changes
 from hovertop.stability import spin_windows
 from hovertop.top import Top
 
@@ -543,18 +543,10 @@ def launch_mass_window(
         span = w.upper - w.lower
         grid = np.linspace(w.lower + 1e-6 * span, w.upper - 1e-6 * span, n_scan)
         inside = np.array([margin(float(x)) for x in grid]) > 0
-        k = 0
-        while k < grid.size:
-            if not inside[k]:
-                k += 1
-                continue
-            j = k
-            while j + 1 < grid.size and inside[j + 1]:
-                j += 1
+        for k, j in runs(inside):
             a = float(grid[k]) if k == 0 else _edge(margin, grid[k - 1], grid[k])
             b = float(grid[j]) if j == grid.size - 1 else _edge(margin, grid[j + 1], grid[j])
             heights.append((a, b))
-            k = j + 1
     if not heights:
         raise NoEquilibriumError(
             "no stable hover height is reached by a gentle launch: everywhere in the stability "
@@ -574,21 +566,10 @@ def _edge(margin: Callable[[float], float], outside: float, inside: float) -> fl
     """Height between ``outside`` (margin <= 0) and ``inside`` (> 0) where the margin is 0.
 
     brentq where the margin is finite at both ends; bisection on its sign where it is -inf
-    (no saddle: the adiabatic trap is open), to 1e-9 R.
+    (no saddle: the adiabatic trap is open) until it is finite, to 1e-10 R
+    (:func:`hovertop.scan.refine_root`).
     """
-    if math.isfinite(margin(float(outside))):
-        return float(optimize.brentq(margin, outside, inside, xtol=1e-10))
-    lo, hi = float(outside), float(inside)
-    while abs(hi - lo) > 1e-9:
-        mid = 0.5 * (lo + hi)
-        f_mid = margin(mid)
-        if f_mid > 0:
-            hi = mid
-        elif math.isfinite(f_mid):
-            return _edge(margin, mid, hi)
-        else:
-            lo = mid
-    return hi
+    return refine_root(margin, float(outside), float(inside), xtol=1e-10)
 
 
 # --------------------------------------------------------------------------------------------
