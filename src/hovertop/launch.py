@@ -696,17 +696,15 @@ def plate_phase(
     normal = -_vertical_force(system, x, y, grid, n)
     if normal[0] <= 0.0:
         return PlatePhase(grid[:1], np.zeros(1), z0, True)
-    below = np.nonzero(normal <= 0.0)[0]
+    below = sign_changes(normal, direction=-1)
     if below.size == 0:
         return PlatePhase(grid, normal, math.nan, False)
-    k = int(below[0])
-    z_rel = float(
-        optimize.brentq(
-            lambda z: float(-_vertical_force(system, x, y, np.array([z]), n)[0]),
-            grid[k - 1],
-            grid[k],
-            xtol=1e-13,
-        )
+    k = int(below[0]) + 1
+    z_rel = refine_root(
+        lambda z: float(-_vertical_force(system, x, y, np.array([z]), n)[0]),
+        float(grid[k - 1]),
+        float(grid[k]),
+        xtol=1e-13,
     )
     heights = np.append(grid[:k], z_rel)
     return PlatePhase(heights, np.append(normal[:k], 0.0), z_rel, True)
