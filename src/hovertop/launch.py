@@ -878,13 +878,11 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
         z_leave = (
             heights[0]
             if k == 0
-            else float(
-                optimize.brentq(
-                    lambda z: float(_vertical_force(system, y[0], y[1], np.array([z]), n)[0]),
-                    heights[k - 1],
-                    heights[k],
-                    xtol=1e-13,
-                )
+            else refine_root(
+                lambda z: float(_vertical_force(system, y[0], y[1], np.array([z]), n)[0]),
+                float(heights[k - 1]),
+                float(heights[k]),
+                xtol=1e-13,
             )
         )
         t = hold_end + (y[2] - z_leave) / c.plate_speed
