@@ -53,6 +53,7 @@ from hovertop.dynamics import System, field_and_gradient
 from hovertop.equilibrium import equilibrium_heights
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.model import N_PARAMS
+from hovertop.scan import bisect_edge, indicator_intervals
 from hovertop.stability import Window
 from hovertop.top import Top
 
@@ -571,17 +572,6 @@ def _linear_modes_many(lin: _Linearisation, spin: float) -> list[LinearModes]:
     return [_modes_of(row, float(spin)) for row in lam]
 
 
-def _bisect(stable_at: object, inside: float, outside: float, rtol: float) -> float:
-    test = stable_at  # callable: spin -> bool
-    while abs(outside - inside) > rtol * max(abs(inside), 1e-300):
-        middle = 0.5 * (inside + outside)
-        if test(middle):  # type: ignore[operator]
-            inside = middle
-        else:
-            outside = middle
-    return 0.5 * (inside + outside)
-
-
 def numerical_spin_windows(
     system: System,
     *,
@@ -622,19 +612,12 @@ def numerical_spin_windows(
     def stable_at(s: float) -> bool:
         return linear_modes(system, s if sense == 1 else sign * s, eq).stable
 
+    def stable_many(spins: FloatArray) -> list[bool]:
+        return [stable_at(float(s)) for s in spins]
+
     spins = np.linspace(top_spin / n_scan, top_spin, n_scan)
-    flags = [stable_at(s) for s in spins]
-    windows: list[Window] = []
-    lower: float | None = spins[0] if flags[0] else None
-    for i in range(1, n_scan):
-        if flags[i] and not flags[i - 1]:
-            lower = _bisect(stable_at, spins[i], spins[i - 1], rtol)
-        elif flags[i - 1] and not flags[i] and lower is not None:
-            windows.append(Window(lower, _bisect(stable_at, spins[i - 1], spins[i], rtol)))
-            lower = None
-    if lower is not None:
-        windows.append(Window(lower, float(spins[-1])))
-    return tuple(windows)
+    edges = indicator_intervals(stable_many, spins, flags=stable_many(spins), rtol=rtol)
+    return tuple(Window(float(lo), float(hi)) for lo, hi in edges)
 
 
 def with_mass(system: System, mass: float) -> System:
