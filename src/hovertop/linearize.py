@@ -1255,18 +1255,15 @@ def stable_at_mass(
         for k in np.nonzero(d[1:] * d[:-1] <= 0.0)[0]:
             a, b = pts[k], pts[k + 1]
             normal = _normal((b - a) / np.linalg.norm(b - a))
-            lo, hi = 0.0, 1.0
             da = d[k]
-            for _ in range(60):  # bisect the mass along the branch
-                mid = 0.5 * (lo + hi)
-                p = judge.statics.project(a + mid * (b - a), normal)
-                if p is None:
-                    break
-                if (judge.mass(p) - m) * da > 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            p = judge.statics.project(a + 0.5 * (lo + hi) * (b - a), normal)
+
+            def on_a_side(t: float) -> bool | None:
+                """Whether the mass at t along the chord is on a's side of m (None: off)."""
+                q = judge.statics.project(a + t * (b - a), normal)  # noqa: B023
+                return None if q is None else bool((judge.mass(q) - m) * da > 0.0)  # noqa: B023
+
+            t = bisect_edge(on_a_side, 0.0, 1.0, max_rounds=60)  # the mass along the branch
+            p = judge.statics.project(a + t * (b - a), normal)
             if p is not None and judge.stable(p):
                 return True
     return False
