@@ -62,6 +62,7 @@ from hovertop.equilibrium import scanned_roots
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.linearize import STABILITY_TOLERANCE, LinearModes, _Linearisation
 from hovertop.linearize import _reduced_rhs as _lin_reduced_rhs
+from hovertop.scan import bisect_edges, runs
 from hovertop.stability import SecularCoefficients, Window, spin_window_kernel
 from hovertop.top import Top
 
@@ -633,20 +634,15 @@ def finite_mass_window(
         return None
     idx = np.nonzero(flags)[0]
     i0 = int(idx[np.argmin(np.abs(grid[idx] - h0))])
-    i_lo, i_hi = i0, i0
-    while i_lo > 0 and flags[i_lo - 1]:
-        i_lo -= 1
-    while i_hi < n_scan - 1 and flags[i_hi + 1]:
-        i_hi += 1
+    i_lo, i_hi = next((i, j) for i, j in runs(flags) if i <= i0 <= j)
 
     # both edges bisected together (one field call per step); an edge at the scan's end stays
-    inside = np.array([grid[i_lo], grid[i_hi]], dtype=float)
-    outside = np.array([grid[max(i_lo - 1, 0)], grid[min(i_hi + 1, n_scan - 1)]], dtype=float)
-    for _ in range(bisections if (i_lo > 0 or i_hi < n_scan - 1) else 0):
-        middle = 0.5 * (inside + outside)
-        ok = _has_window(source, magnet, top, middle)
-        inside = np.where(ok, middle, inside)
-        outside = np.where(ok, outside, middle)
+    inside, _ = bisect_edges(
+        lambda h: _has_window(source, magnet, top, h),
+        [grid[i_lo], grid[i_hi]],
+        [grid[max(i_lo - 1, 0)], grid[min(i_hi + 1, n_scan - 1)]],
+        max_rounds=bisections,
+    )
     h_lo, h_hi = float(inside[0]), float(inside[1])
     masses = axial_lift(source, magnet, np.linspace(h_lo, h_hi, 201))
     return FiniteMassWindow(
