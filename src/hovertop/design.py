@@ -95,6 +95,7 @@ from hovertop.fields.magnets import (
 from hovertop.fields.profile import fit_axial_profile
 from hovertop.presets import PRESETS, TopSI, annulus, rod, top_from_parts
 from hovertop.region import FixedInertia, MassWindow, height_windows, mass_window, stability_region
+from hovertop.scan import bisect_edge, expand_bracket
 from hovertop.stability import mode_frequencies, spin_windows
 from hovertop.top import Top
 from hovertop.units import Quantity, Scales, rad_per_s_to_rpm, rpm_to_rad_per_s
@@ -1278,19 +1279,14 @@ def _temperature_margin(design: Design, sign: float) -> float | None:
     """
     if design.base_coefficient_per_K == 0.0 and design.top_coefficient_per_K == 0.0:
         return None
-    good, step = 0.0, 0.25
-    while not (step > _MARGIN_MAX_K or not _hovers_at(design, sign * step)):
-        good, step = step, 2.0 * step
-    if step > _MARGIN_MAX_K:
+
+    def hovers(kelvin: float) -> bool:
+        return _hovers_at(design, sign * kelvin)
+
+    bracket = expand_bracket(hovers, 0.25, _MARGIN_MAX_K)
+    if bracket is None:
         return None
-    bad = step
-    while bad - good > _MARGIN_TOL_K:
-        middle = 0.5 * (good + bad)
-        if _hovers_at(design, sign * middle):
-            good = middle
-        else:
-            bad = middle
-    return 0.5 * (good + bad)
+    return bisect_edge(hovers, *bracket, xtol=_MARGIN_TOL_K)
 
 
 #: Half-step (K) of the central differences that give the temperature rates.
