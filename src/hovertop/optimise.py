@@ -662,6 +662,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     from hovertop.equilibrium import equilibrium_heights
     from hovertop.linearize import full_equilibrium, numerical_spin_windows
     from hovertop.region import FixedInertia
+    from hovertop.scan import bisect_edge
     from hovertop.stability import spin_windows
     from hovertop.units import rad_per_s_to_rpm
 
@@ -702,13 +703,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
             return False
 
         def edge(inside: float, outside: float) -> float:
-            while abs(outside - inside) > 2e-4 * inside:
-                mid = 0.5 * (inside + outside)
-                if stable(mid):
-                    inside = mid
-                else:
-                    outside = mid
-            return 0.5 * (inside + outside)
+            return bisect_edge(stable, inside, outside, rtol=2e-4)
 
         middle = 0.5 * (mw.lower + mw.upper)
         width = mw.upper - mw.lower
