@@ -57,7 +57,7 @@ from hovertop.region import (
     mass_window,
     stability_region,
 )
-from hovertop.scan import grid_roots
+from hovertop.scan import grid_roots, runs
 from hovertop.stability import (
     mode_frequencies,
     secular_coefficients,
@@ -368,10 +368,8 @@ def _trap_heights(source: AxisymmetricSource, shape: FixedInertia, h0: float) ->
     stable = stability_region(source, shape, grid).stable
     if not np.any(stable):
         return np.linspace(max(0.8 * h0, lo), min(1.2 * h0, hi), 500)
-    idx = np.nonzero(stable)[0]
-    runs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
-    run = min(runs, key=lambda r: min(abs(grid[r[0]] - h0), abs(grid[r[-1]] - h0)))
-    a, b = grid[max(run[0] - 1, 0)], grid[min(run[-1] + 1, grid.size - 1)]
+    run = min(runs(stable), key=lambda r: min(abs(grid[r[0]] - h0), abs(grid[r[1]] - h0)))
+    a, b = grid[max(run[0] - 1, 0)], grid[min(run[1] + 1, grid.size - 1)]
     margin = 0.1 * (b - a)
     return np.linspace(max(a - margin, lo), min(b + margin, hi), 500)
 
