@@ -115,7 +115,7 @@ def maximum_lift(
     """
     heights = np.linspace(*heights_of(source, height_range), _SCAN_POINTS)
     H = source.axial_derivatives(heights, 0)[0]
-    zeros = np.nonzero(np.sign(H[:-1]) * np.sign(H[1:]) < 0)[0]
+    zeros = sign_changes(H)
     if zeros.size:  # the field reverses (e.g. over a ring's hole): keep the far-field side,
         heights = heights[zeros[-1] + 1 :]  # where a hovering top's moment can follow it
     values = lift(source, heights, moment)
