@@ -48,7 +48,7 @@ def test_roots_of_sin(vectorised: bool) -> None:
 def test_first_and_falling_roots_of_a_cubic() -> None:
     # (x + 1) x (x - 2): rising through -1 and 2, falling through 0
     def cubic(x: np.ndarray) -> np.ndarray:
-        return (x + 1.0) * x * (x - 2.0)
+        return np.asarray((x + 1.0) * x * (x - 2.0), dtype=float)
 
     grid = np.linspace(-3.0, 3.0, 61)[1::2]  # no grid point on a root
     assert grid_roots(cubic, grid, xtol=1e-14, direction=-1) == pytest.approx([0.0], abs=1e-13)
@@ -131,7 +131,7 @@ def test_every_root_is_within_xtol_of_a_true_root(zeros: list[float], vectorised
     zs = np.array(sorted(zeros))
 
     def poly(x: np.ndarray) -> np.ndarray:
-        return np.prod(np.asarray(x)[..., None] - zs, axis=-1) / 50.0 ** len(zs)
+        return np.asarray(np.prod(np.asarray(x)[..., None] - zs, axis=-1) / 50.0 ** len(zs))
 
     grid = np.linspace(-60.0, 60.0, 997)
     roots = grid_roots(poly, grid, xtol=1e-9, vectorised=vectorised)
@@ -157,7 +157,7 @@ def test_intervals_are_sorted_disjoint_and_exact(cuts: list[float], sections: in
     c = np.array(sorted(cuts))
 
     def holds(x: np.ndarray) -> np.ndarray:
-        return np.searchsorted(c, np.asarray(x), side="right") % 2 == 1
+        return np.asarray(np.searchsorted(c, np.asarray(x), side="right") % 2 == 1)
 
     grid = np.linspace(-0.5, 10.5, 221)
     got = indicator_intervals(holds, grid, xtol=1e-12, sections=sections)
@@ -185,3 +185,22 @@ def test_intervals_are_sorted_disjoint_and_exact(cuts: list[float], sections: in
 def test_runs() -> None:
     assert runs([True, True, False, True, False, False, True]) == [(0, 1), (3, 3), (6, 6)]
     assert runs([False, False]) == []
+
+
+def test_tiny_values_of_one_sign_are_no_sign_change() -> None:
+    # 1e-200 x 1e-200 underflows to 0: the test must use the signs, not the product
+    assert sign_changes([1e-200, 1e-200, -1e-200]).tolist() == [1]
+
+
+@pytest.mark.parametrize("vectorised", [False, True])
+def test_roots_of_a_flat_quadratic_through_a_grid_point(vectorised: bool) -> None:
+    # (x - 6.1e-5)(x + 6e-8)/2500 is ~1e-15 near its roots and a grid point sits between
+    # them: regula falsi steps there are tiny far from the root (a stop on the step size
+    # returned 6e-8 off); the bracket-width stop keeps both within xtol = 1e-9
+    zs = np.array([-5.960464477539063e-08, 6.103515625e-05])
+
+    def quad(x: np.ndarray) -> np.ndarray:
+        return np.asarray((x - zs[0]) * (x - zs[1]) / 2500.0)
+
+    roots = grid_roots(quad, np.linspace(-60.0, 60.0, 997), xtol=1e-9, vectorised=vectorised)
+    np.testing.assert_allclose(roots, zs, rtol=0, atol=1e-9)
