@@ -71,6 +71,7 @@ from hovertop.errors import InvalidParameterError, NoEquilibriumError
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
+from hovertop.scan import refine_root, runs, sign_changes
 from hovertop.stability import spin_windows
 from hovertop.top import Top
 
@@ -295,20 +296,18 @@ def _offset_release(
     H, G = _field_gradient(source, pts)
     n = H / np.linalg.norm(H, axis=1)[:, np.newaxis]
     dEdz = top.mass + top.moment * np.einsum("ki,ki->k", n, G[:, :, 2])
-    change = np.nonzero((dEdz[:-1] > 0) & (dEdz[1:] <= 0))[0]
+    change = sign_changes(dEdz, direction=-1)
     if change.size == 0:
         raise NoEquilibriumError(
             f"at the offset {rho:.4g} R the lift never exceeds the weight below the hover "
             f"point h = {h:.6g} R."
         )
     k = int(change[-1])
-    return float(
-        optimize.brentq(
-            lambda x: float(_energy_gradient(source, top, np.array([rho, x]))[1]),
-            z[k],
-            z[k + 1],
-            xtol=1e-13,
-        )
+    return refine_root(
+        lambda x: float(_energy_gradient(source, top, np.array([rho, x]))[1]),
+        float(z[k]),
+        float(z[k + 1]),
+        xtol=1e-13,
     )
 
 
@@ -325,20 +324,18 @@ def release_height(
     # where it no longer does, then brentq; one vectorised call of the axial field
     z = h * (1.0 - np.geomspace(1e-7, 1.0 - 1e-3, 600))
     excess = lift(source, z, top.moment) - top.mass
-    down = np.nonzero(excess <= 0.0)[0]
+    down = sign_changes(excess, direction=-1)
     if down.size == 0 or not excess[0] > 0.0:
         raise NoEquilibriumError(
             f"the lift never falls below the weight under the hover point h = {h:.6g} R: the "
             "plate cannot carry the top up to the trap from below."
         )
-    k = int(down[0])
-    return float(
-        optimize.brentq(
-            lambda x: float(lift(source, [x], top.moment)[0]) - top.mass,
-            z[k],
-            z[k - 1],
-            xtol=1e-14,
-        )
+    k = int(down[0]) + 1
+    return refine_root(
+        lambda x: float(lift(source, [x], top.moment)[0]) - top.mass,
+        float(z[k]),
+        float(z[k - 1]),
+        xtol=1e-14,
     )
 
 
@@ -546,18 +543,10 @@ def launch_mass_window(
         span = w.upper - w.lower
         grid = np.linspace(w.lower + 1e-6 * span, w.upper - 1e-6 * span, n_scan)
         inside = np.array([margin(float(x)) for x in grid]) > 0
-        k = 0
-        while k < grid.size:
-            if not inside[k]:
-                k += 1
-                continue
-            j = k
-            while j + 1 < grid.size and inside[j + 1]:
-                j += 1
+        for k, j in runs(inside):
             a = float(grid[k]) if k == 0 else _edge(margin, grid[k - 1], grid[k])
             b = float(grid[j]) if j == grid.size - 1 else _edge(margin, grid[j + 1], grid[j])
             heights.append((a, b))
-            k = j + 1
     if not heights:
         raise NoEquilibriumError(
             "no stable hover height is reached by a gentle launch: everywhere in the stability "
@@ -577,21 +566,10 @@ def _edge(margin: Callable[[float], float], outside: float, inside: float) -> fl
     """Height between ``outside`` (margin <= 0) and ``inside`` (> 0) where the margin is 0.
 
     brentq where the margin is finite at both ends; bisection on its sign where it is -inf
-    (no saddle: the adiabatic trap is open), to 1e-9 R.
+    (no saddle: the adiabatic trap is open) until it is finite, to 1e-10 R
+    (:func:`hovertop.scan.refine_root`).
     """
-    if math.isfinite(margin(float(outside))):
-        return float(optimize.brentq(margin, outside, inside, xtol=1e-10))
-    lo, hi = float(outside), float(inside)
-    while abs(hi - lo) > 1e-9:
-        mid = 0.5 * (lo + hi)
-        f_mid = margin(mid)
-        if f_mid > 0:
-            hi = mid
-        elif math.isfinite(f_mid):
-            return _edge(margin, mid, hi)
-        else:
-            lo = mid
-    return hi
+    return refine_root(margin, float(outside), float(inside), xtol=1e-10)
 
 
 # --------------------------------------------------------------------------------------------
@@ -718,17 +696,15 @@ def plate_phase(
     normal = -_vertical_force(system, x, y, grid, n)
     if normal[0] <= 0.0:
         return PlatePhase(grid[:1], np.zeros(1), z0, True)
-    below = np.nonzero(normal <= 0.0)[0]
+    below = sign_changes(normal, direction=-1)
     if below.size == 0:
         return PlatePhase(grid, normal, math.nan, False)
-    k = int(below[0])
-    z_rel = float(
-        optimize.brentq(
-            lambda z: float(-_vertical_force(system, x, y, np.array([z]), n)[0]),
-            grid[k - 1],
-            grid[k],
-            xtol=1e-13,
-        )
+    k = int(below[0]) + 1
+    z_rel = refine_root(
+        lambda z: float(-_vertical_force(system, x, y, np.array([z]), n)[0]),
+        float(grid[k - 1]),
+        float(grid[k]),
+        xtol=1e-13,
     )
     heights = np.append(grid[:k], z_rel)
     return PlatePhase(heights, np.append(normal[:k], 0.0), z_rel, True)
@@ -902,13 +878,11 @@ def launch(system: System, conditions: LaunchConditions) -> LaunchResult:
         z_leave = (
             heights[0]
             if k == 0
-            else float(
-                optimize.brentq(
-                    lambda z: float(_vertical_force(system, y[0], y[1], np.array([z]), n)[0]),
-                    heights[k - 1],
-                    heights[k],
-                    xtol=1e-13,
-                )
+            else refine_root(
+                lambda z: float(_vertical_force(system, y[0], y[1], np.array([z]), n)[0]),
+                float(heights[k - 1]),
+                float(heights[k]),
+                xtol=1e-13,
             )
         )
         t = hold_end + (y[2] - z_leave) / c.plate_speed
