@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import optimize, stats
+from scipy import optimize
 
 from hovertop._validation import (
     FloatArray,
@@ -68,6 +68,7 @@ from hovertop.dynamics import (
 )
 from hovertop.equilibrium import equilibrium_heights, lift
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
+from hovertop.compiled_fields import CompiledSource
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
@@ -126,6 +127,8 @@ def _field_gradient(source: FieldSource, points: FloatArray) -> tuple[FloatArray
     """Field (n, 3) and gradient (n, 3, 3): the compiled loop kernel where the source is made
     of current loops (same formulas, ~1e-14 relative, and much faster per call), else the
     source's own."""
+    if isinstance(source, CompiledSource):  # compiled already (and loop_table's refusal,
+        return source.field_and_gradient(points)  # whose message reprs it, costs ~1 ms)
     try:
         loops = loop_table(source)
     except InvalidParameterError:
@@ -946,6 +949,8 @@ def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
     """Wilson score interval for a share k/n (scipy.stats.binomtest's ``proportion_ci``)."""
     if n <= 0:
         return (0.0, 1.0)
+    from scipy import stats  # imported here: scipy.stats costs ~0.7 s of every CLI start
+
     ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
     return float(ci.low), float(ci.high)
 
