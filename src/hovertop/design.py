@@ -1167,27 +1167,16 @@ def _profile_uncertainty(design: Design, height_m: float, samples: int = 400) ->
     Per edge of the first window: its mean and standard deviation (rpm) over the plausible
     fields that give a window; ``share_without_window`` is the fraction of plausible fields
     with no stable spin at all (or no vertical stability)."""
-    import warnings
-
-    from hovertop.errors import HovertopError
-    from hovertop.si import LocalFieldTop, local_field_report
+    from hovertop.si import first_window_rpm
 
     est = design.profile_fit.estimate(height_m)
     mean = np.array([est.B_T, est.dB_T_per_m, est.d2B_T_per_m2])
     cov = np.array(est.covariance)
     rng = np.random.default_rng(20261213)  # fixed seed: a reproducible report
-    top = design.top
-    lows, highs = [], []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for B, dB, d2B in rng.multivariate_normal(mean, cov, size=samples):
-            try:
-                rep = local_field_report(LocalFieldTop.from_top(top, B, dB, d2B))
-            except HovertopError:
-                continue
-            if rep.windows_rpm:
-                lows.append(rep.windows_rpm[0][0])
-                highs.append(rep.windows_rpm[0][1])
+    fields = rng.multivariate_normal(mean, cov, size=samples)
+    first = first_window_rpm(design.top, fields[:, 0], fields[:, 1], fields[:, 2])
+    has = ~np.isnan(first[:, 0])
+    lows, highs = list(first[has, 0]), list(first[has, 1])
     return {
         "B_T": est.B_T,
         "sigma_B_T": est.sigma_B_T,

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hovertop._validation import require_nonnegative, require_positive, require_real
+from hovertop._validation import FloatArray, require_nonnegative, require_positive, require_real
 from hovertop.adiabatic import adiabatic_frequencies
 from hovertop.errors import (
     ForceBalanceWarning,
@@ -28,11 +28,24 @@ from hovertop.errors import (
 )
 from hovertop.fields.base import AxialField
 from hovertop.presets import TopSI
-from hovertop.stability import Modes, Window, mode_frequencies, spin_windows
+from hovertop.stability import (
+    Modes,
+    Window,
+    coefficients_from_arrays,
+    mode_frequencies,
+    spin_window_kernel,
+    spin_windows,
+)
 from hovertop.top import Top
 from hovertop.units import STANDARD_GRAVITY, Quantity, Scales, rad_per_s_to_rpm
 
-__all__ = ["FORCE_BALANCE_TOLERANCE", "LocalFieldReport", "LocalFieldTop", "local_field_report"]
+__all__ = [
+    "FORCE_BALANCE_TOLERANCE",
+    "LocalFieldReport",
+    "LocalFieldTop",
+    "first_window_rpm",
+    "local_field_report",
+]
 
 #: Relative mismatch between mu |dB/dz| and m g above which a warning is given (the issue's 1 %).
 FORCE_BALANCE_TOLERANCE = 0.01
@@ -234,3 +247,66 @@ def local_field_report(problem: LocalFieldTop, spin_rad_s: float | None = None) 
         adiabatic_lateral_Hz=lateral * to_hz,
         force_balance_ratio=ratio,
     )
+
+
+def first_window_rpm(
+    top: TopSI,
+    field_T: FloatArray,
+    gradient_T_per_m: FloatArray,
+    curvature_T_per_m2: FloatArray,
+) -> FloatArray:
+    """The first spin window (rpm) of ``top`` at many on-axis fields at once (vectorised).
+
+    Row i is ``local_field_report(LocalFieldTop.from_top(top, B[i], dB[i], d2B[i]))``'s
+    ``windows_rpm[0]``, computed with the same unit conversion per field (R = |B/B'|,
+    B0 = m g R / mu) and one call of the window kernel for all of them instead of one
+    report each (a Monte Carlo over a profile fit's covariance).
+
+    Parameters
+    ----------
+    top : TopSI
+        The top (mass kg, moment A m^2, inertias kg m^2).
+    field_T, gradient_T_per_m, curvature_T_per_m2 : ndarray, shape (n,)
+        B (T), dB/dz (T/m) and d2B/dz2 (T/m^2) on the axis.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        [lower, upper] of the first window, rpm; NaN where there is none, or where
+        :class:`LocalFieldTop` refuses the field (B = 0, no repulsive lift, or
+        d2|B|/dz2 <= 0: vertically unstable), or a value is not finite.
+    """
+    B, dB, d2B = (
+        np.asarray(v, dtype=np.float64).ravel()
+        for v in (field_T, gradient_T_per_m, curvature_T_per_m2)
+    )
+    mu, g = top.moment_Am2, STANDARD_GRAVITY
+    sign = np.copysign(1.0, B)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ok = (
+            np.isfinite(B)
+            & np.isfinite(dB)
+            & np.isfinite(d2B)
+            & (B != 0.0)
+            & (-sign * dB * mu > 0.0)
+            & (sign * d2B > 0.0)
+        )
+        # the operations of LocalFieldTop.scales / dimensionless and Scales.factor, in order
+        R = np.where(ok, np.abs(B / dB), 1.0)
+        B0 = top.mass_kg * g * R / mu
+        m0 = mu * B0 / (g * R)
+        w0 = np.sqrt(g / R)
+        H, dH, d2H = B / B0, dB / (B0 / R), d2B / (B0 / (R * R))
+        flip = np.where(H > 0, -1.0, 1.0)  # the paper's sign, H < 0 (stability._paper_sign)
+        coeffs = coefficients_from_arrays(
+            top.mass_kg / m0,
+            mu / mu,
+            top.I1_kgm2 / (m0 * R * R),
+            top.I3_kgm2 / (m0 * R * R),
+            flip * H,
+            flip * dH,
+            flip * d2H,
+        )
+        first = spin_window_kernel(coeffs).windows[:, 0, :]
+        rpm = first * w0[:, None] * 60.0 / (2.0 * math.pi)
+    return np.where(ok[:, None] & ~np.isnan(first[:, :1]), rpm, np.nan)
