@@ -26,6 +26,8 @@ __all__ = [
     "equilibrium_mass",
     "lift",
     "maximum_lift",
+    "refine_brackets",
+    "scanned_roots",
     "vertical_stability_height",
 ]
 
@@ -178,29 +180,117 @@ class Equilibria:
         return tuple(h for h, s in zip(self.heights, self.vertically_stable, strict=True) if s)
 
 
+#: Iterations of the vectorised Illinois refinement before the few brackets left (a jump of
+#: the residual, not a root) go to scalar brentq.
+_ILLINOIS_ITERATIONS = 80
+
+
+def refine_brackets(
+    residual: Callable[[FloatArray], FloatArray],
+    a: FloatArray,
+    b: FloatArray,
+    fa: FloatArray,
+    fb: FloatArray,
+    xtol: float,
+) -> FloatArray:
+    """Roots of ``residual`` in the brackets [a_i, b_i] (fa_i fb_i < 0), all refined at once.
+
+    Parameters
+    ----------
+    residual : callable
+        Vectorised over its argument (an array of abscissae, e.g. heights in R).
+    a, b : ndarray, shape (k,)
+        Ends of the brackets.
+    fa, fb : ndarray, shape (k,)
+        ``residual`` at them, of opposite signs.
+    xtol : float
+        Absolute tolerance on each root, in the abscissa's units (brentq's ``xtol``).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        One root per bracket (a point of the jump where the residual jumps through zero).
+
+    Notes
+    -----
+    The Illinois variant of regula falsi, one vectorised ``residual`` call per step for
+    every bracket (instead of ~18 scalar calls per root with brentq): the end kept twice in a
+    row has its value halved, which makes the convergence superlinear (order 1.44). A bracket
+    stops when its last step or its width is below ``xtol + 4 eps |x|`` (brentq's own
+    criterion) or the residual is exactly 0; any bracket not done after 80 steps (a jump,
+    where the iterates approach one side slowly) is finished by scalar brentq.
+    """
+    a = np.array(a, dtype=np.float64)
+    b = np.array(b, dtype=np.float64)
+    fa = np.array(fa, dtype=np.float64)
+    fb = np.array(fb, dtype=np.float64)
+    lo, hi = a.copy(), b.copy()  # the original brackets, for the fallback
+    done = fb == 0.0
+    for _ in range(_ILLINOIS_ITERATIONS):
+        if np.all(done):
+            break
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            c = b - fb * (b - a) / (fb - fa)
+        inside = np.isfinite(c) & (c >= np.minimum(a, b)) & (c <= np.maximum(a, b))
+        c = np.where(inside, c, 0.5 * (a + b))
+        c = np.where(done, b, c)
+        step = np.abs(c - b)
+        fc = np.asarray(residual(c), dtype=np.float64)
+        fc = np.where(done, fb, fc)
+        swap = np.sign(fc) != np.sign(fb)
+        a, fa = np.where(swap, b, a), np.where(swap, fb, 0.5 * fa)  # Illinois: halve the kept end
+        b, fb = c, fc
+        tol = xtol + 4.0 * np.finfo(np.float64).eps * np.abs(b)
+        done |= (step <= tol) | (np.abs(b - a) <= tol) | (fb == 0.0)
+    for i in np.nonzero(~done)[0]:
+        b[i] = brentq(
+            lambda z: float(np.asarray(residual(np.array([z])))[0]),
+            lo[i],
+            hi[i],
+            xtol=xtol,
+        )
+    return b
+
+
 def scanned_roots(
-    residual: Callable[[FloatArray], FloatArray], grid: FloatArray, xtol: float
+    residual: Callable[[FloatArray], FloatArray],
+    grid: FloatArray,
+    xtol: float,
+    *,
+    values: FloatArray | None = None,
+    jumps: FloatArray | None = None,
 ) -> list[float]:
-    """Roots of ``residual`` (vectorised over heights) bracketed on ``grid``, refined by brentq.
+    """Roots of ``residual`` (vectorised over heights) bracketed on ``grid``, refined together.
 
     Every sign change between neighbouring grid points gives one root (a grid point where
-    the residual is exactly zero counts once). Used for the force balance Eq. (8) of the
-    point dipole and of the finite magnet.
+    the residual is exactly zero counts once), refined by :func:`refine_brackets` to
+    ``xtol``. Used for the force balance Eq. (8) of the point dipole and of the finite
+    magnet.
+
+    Parameters
+    ----------
+    residual : callable
+        Vectorised over heights (R).
+    grid : ndarray, shape (n,)
+        Increasing heights, R.
+    xtol : float
+        Absolute tolerance of each root, R.
+    values : ndarray, shape (n,), optional
+        ``residual(grid)``, where the caller has it already.
+    jumps : ndarray of bool, shape (n - 1,), optional
+        Cells where the residual jumps through zero rather than passing it (the lift where
+        the axial field changes sign): no root is looked for there.
     """
-    values = residual(grid)
-    roots: list[float] = []
-    for i in np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) <= 0)[0]:
-        if values[i] == 0.0:
-            roots.append(float(grid[i]))
-            continue
-        if values[i + 1] == 0.0:
-            continue
-        roots.append(
-            float(
-                brentq(lambda z: float(residual(np.array([z]))[0]), grid[i], grid[i + 1], xtol=xtol)
-            )
-        )
-    return roots
+    v = np.asarray(residual(grid) if values is None else values, dtype=np.float64)
+    change = np.sign(v[:-1]) * np.sign(v[1:]) <= 0
+    if jumps is not None:
+        change &= ~np.asarray(jumps, dtype=bool)
+    idx = np.nonzero(change)[0]
+    exact = idx[v[idx] == 0.0]
+    open_ = idx[(v[idx] != 0.0) & (v[idx + 1] != 0.0)]
+    refined = refine_brackets(residual, grid[open_], grid[open_ + 1], v[open_], v[open_ + 1], xtol)
+    order = np.argsort(np.concatenate([exact, open_]), kind="stable")
+    return [float(x) for x in np.concatenate([grid[exact], refined])[order]]
 
 
 def equilibrium_heights(
@@ -236,11 +326,22 @@ def equilibrium_heights(
             f"height_range must satisfy 0 < low < high (units of R); got {height_range!r}."
         )
     heights = np.linspace(lo, hi, _SCAN_POINTS)
-    roots = scanned_roots(lambda h: lift(source, h, mu) - m, heights, xtol=1e-14)
+    H, dH = source.axial_derivatives(heights, 1)
+    sign = np.sign(H)
     # A sign change of the lift can also be a jump: where the axial field passes through zero,
     # |H| has a kink and -mu d|H|/dz flips sign without passing m. Such points are no
-    # equilibria (and the moment could not follow a vanishing field anyway): drop them.
-    roots = [h for h in roots if abs(float(lift(source, [h], mu)[0]) - m) <= 1e-9 * max(1.0, m)]
+    # equilibria (and the moment could not follow a vanishing field anyway): their cells are
+    # not refined, and a root that does not balance the weight is dropped.
+    roots = scanned_roots(
+        lambda h: lift(source, h, mu) - m,
+        heights,
+        xtol=1e-14,
+        values=-mu * sign * dH - m,  # lift(source, heights, mu) - m
+        jumps=sign[:-1] != sign[1:],
+    )
+    if roots:
+        miss = np.abs(lift(source, roots, mu) - m)
+        roots = [h for h, e in zip(roots, miss, strict=True) if e <= 1e-9 * max(1.0, m)]
     if not roots:
         best = maximum_lift(source, mu, (lo, hi))
         if best.lift <= 0.0:

@@ -571,6 +571,36 @@ def _linear_modes_many(lin: _Linearisation, spin: float) -> list[LinearModes]:
     return [_modes_of(row, float(spin)) for row in lam]
 
 
+class _StencilField:
+    """``source`` with its ``field_and_gradient`` remembered per array of points.
+
+    A scan over spins at one equilibrium asks for the field at the same stencil points
+    (the Jacobian's central differences) every time; this answers the repeats from memory,
+    copies of the first answer (identical numbers).
+    """
+
+    def __init__(self, source: object) -> None:
+        self.source = source
+        self._memo: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+
+    def field_and_gradient(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        pts = np.ascontiguousarray(points, dtype=np.float64)
+        key = pts.tobytes()
+        hit = self._memo.get(key)
+        if hit is None:
+            H, G = field_and_gradient(self.source, pts)  # type: ignore[arg-type]
+            hit = (np.asarray(H, dtype=np.float64), np.asarray(G, dtype=np.float64))
+            if len(self._memo) < 64:
+                self._memo[key] = hit
+        return hit[0].copy(), hit[1].copy()
+
+    def field(self, points: FloatArray) -> FloatArray:
+        return self.field_and_gradient(points)[0]
+
+    def gradient(self, points: FloatArray) -> FloatArray:
+        return self.field_and_gradient(points)[1]
+
+
 def _bisect(stable_at: object, inside: float, outside: float, rtol: float) -> float:
     test = stable_at  # callable: spin -> bool
     while abs(outside - inside) > rtol * max(abs(inside), 1e-300):
@@ -618,6 +648,9 @@ def numerical_spin_windows(
         raise InvalidParameterError(f"sense must be +1 or -1; got {sense!r}.")
     eq = equilibrium if equilibrium is not None else full_equilibrium(system)
     sign = float(sense)
+    # the Jacobian's stencil points do not depend on the spin: the field there is computed
+    # once for the whole scan (the same numbers; a non-compiled base saves ~2 calls a spin)
+    system = replace(system, source=_StencilField(system.source))
 
     def stable_at(s: float) -> bool:
         return linear_modes(system, s if sense == 1 else sign * s, eq).stable
