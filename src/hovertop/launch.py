@@ -55,6 +55,7 @@ from hovertop._validation import (
     require_positive,
     require_real,
 )
+from hovertop.compiled_fields import CompiledSource
 from hovertop.damping import NO_DAMPING, Damping
 from hovertop.dynamics import (
     COMPLETED,
@@ -68,7 +69,6 @@ from hovertop.dynamics import (
 )
 from hovertop.equilibrium import equilibrium_heights, lift
 from hovertop.errors import InvalidParameterError, NoEquilibriumError
-from hovertop.compiled_fields import CompiledSource
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
