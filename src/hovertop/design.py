@@ -805,8 +805,12 @@ def _grams_per_m0(s: Scales) -> float:
     return s.to_si(Quantity.MASS, 1.0) * 1e3
 
 
-def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
-    """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI)."""
+def _hover(design: Design, base: Any, top: TopSI, *, modes: bool = True) -> dict[str, Any]:
+    """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI).
+
+    ``modes=False`` leaves out the mode and adiabatic frequencies (``modes_Hz`` empty,
+    ``vertical_Hz`` and ``lateral_Hz`` NaN), for the temperature scans that need only the
+    height and the windows."""
     s = _scales(design)
     # the compiled field table where the base has one (every axisymmetric base): the statics,
     # windows and linearisation below then run on compiled_fields' kernels
@@ -878,21 +882,23 @@ def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     # several stable heights can exist (a ring's field reverses over its hole): take the
     # lowest one at which some spin is stable, else the lowest stable one
     h = eq.stable_heights[0]
+    windows: tuple[Any, ...] = ()  # none at any stable height unless found below
     for candidate in eq.stable_heights:
-        if spin_windows(t, source.axial_field(candidate)):
-            h = candidate
+        found = spin_windows(t, source.axial_field(candidate))
+        if found:
+            h, windows = candidate, found
             break
     field_here = source.axial_field(h)
-    windows = spin_windows(t, field_here)
     w0 = s.omega0
-    vertical, lateral = adiabatic_frequencies(t, field_here)
+    vertical, lateral = adiabatic_frequencies(t, field_here) if modes else (math.nan, math.nan)
     middle = None
-    modes: list[tuple[float, str]] = []
+    modes_Hz: list[tuple[float, str]] = []
     if windows:
         w = windows[0]
         middle = 0.5 * (w.lower + w.upper) if math.isfinite(w.upper) else 2.0 * w.lower
+    if windows and modes:
         m = mode_frequencies(t, field_here, middle)
-        modes = [
+        modes_Hz = [
             (float(f.real) * w0 / (2 * math.pi), lab)
             for f, lab in zip(m.frequencies, m.labels, strict=True)
         ]
@@ -907,7 +913,7 @@ def _hover(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
         "vertical_Hz": vertical * w0 / (2 * math.pi),
         "lateral_Hz": lateral * w0 / (2 * math.pi),
         "middle_rad_s": None if middle is None else middle * w0,
-        "modes_Hz": modes,
+        "modes_Hz": modes_Hz,
     }
 
 
@@ -1229,9 +1235,9 @@ def _ballast_advice(ballast_g: float, washer_g: float) -> str:
     return text
 
 
-def _hover_at(design: Design, kelvin: float) -> dict[str, Any]:
+def _hover_at(design: Design, kelvin: float, *, modes: bool = True) -> dict[str, Any]:
     """The hover ``kelvin`` K warmer (negative: cooler), each magnetisation scaled by its
-    temperature factor 1 + coefficient x kelvin."""
+    temperature factor 1 + coefficient x kelvin (``modes``: as :func:`_hover`)."""
     from dataclasses import replace
 
     factor_b = 1.0 + design.base_coefficient_per_K * kelvin
@@ -1240,13 +1246,13 @@ def _hover_at(design: Design, kelvin: float) -> dict[str, Any]:
         raise NoEquilibriumError(f"a magnetisation vanishes {kelvin:+g} K from here.")
     base = design.base if factor_b == 1.0 else _scaled_base(design.base, factor_b)
     top = replace(design.top, moment_Am2=design.top.moment_Am2 * factor_t)
-    return _hover(design, base, top)
+    return _hover(design, base, top, modes=modes)
 
 
 def _hovers_at(design: Design, kelvin: float) -> bool:
     """Whether the top still has a stable hover with some stable spin ``kelvin`` K away."""
     try:
-        return bool(_hover_at(design, kelvin)["windows_rad_s"])
+        return bool(_hover_at(design, kelvin, modes=False)["windows_rad_s"])
     except HovertopError:
         return False
 
@@ -1303,8 +1309,8 @@ def _temperature(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
     factor = (1.0 + design.base_coefficient_per_K) * (1.0 + design.top_coefficient_per_K)
     out["lift_percent_per_K"] = 100.0 * (factor - 1.0)
     try:
-        warm = _hover_at(design, _RATE_STEP_K)
-        cool = _hover_at(design, -_RATE_STEP_K)
+        warm = _hover_at(design, _RATE_STEP_K, modes=False)
+        cool = _hover_at(design, -_RATE_STEP_K, modes=False)
     except HovertopError as exc:
         out["error"] = f"the hover is lost within {_RATE_STEP_K:g} K: {exc}"
         return out

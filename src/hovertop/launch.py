@@ -146,7 +146,8 @@ def _energy(source: FieldSource, top: Top, rho: ArrayLike, z: ArrayLike) -> Floa
 
 def _energy_gradient(source: FieldSource, top: Top, p: FloatArray) -> FloatArray:
     """(dE/drho, dE/dz) of E_eff at p = (rho, z): d|H|/dx_j = (H/|H|) . dH/dx_j."""
-    H, G = _field_gradient(source, _points(p[0], p[1]))
+    # the one point of _points(p[0], p[1]), built directly (the root finders' hot call)
+    H, G = _field_gradient(source, np.array([[p[0], 0.0, p[1]]], dtype=np.float64))
     n = H[0] / np.linalg.norm(H[0])
     d = n @ G[0]
     return np.array([top.moment * d[0], top.moment * d[2] + top.mass])
