@@ -95,7 +95,7 @@ from hovertop.fields.magnets import (
 from hovertop.fields.profile import fit_axial_profile
 from hovertop.presets import PRESETS, TopSI, annulus, rod, top_from_parts
 from hovertop.region import FixedInertia, MassWindow, height_windows, mass_window, stability_region
-from hovertop.stability import mode_frequencies, spin_windows
+from hovertop.stability import compiled_kernel, mode_frequencies, spin_windows
 from hovertop.top import Top
 from hovertop.units import Quantity, Scales, rad_per_s_to_rpm, rpm_to_rad_per_s
 
@@ -1597,6 +1597,13 @@ def hover_time_report(design: Design, launch_rpm: float | None = None) -> dict[s
 
 def analyse(design: Design, progress: Callable[[str], None] | None = None) -> DesignReport:
     """Compute the design report (SI units). See the module docstring."""
+    # the report calls the window kernel hundreds of times on one or a few points, and its
+    # compiled fields load numba anyway: the compiled kernel is then ~100x cheaper per call
+    with compiled_kernel():
+        return _analyse(design, progress)
+
+
+def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignReport:
     say = progress or (lambda _m: None)
     top = design.top
     say("hover height, windows and frequencies")

@@ -23,6 +23,9 @@ with no scan over spins.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +43,7 @@ __all__ = [
     "SecularCoefficients",
     "Window",
     "boundary_branches",
+    "compiled_kernel",
     "damped_mode_growth_rates",
     "damped_secular_roots",
     "homogeneous_minimum_spin",
@@ -313,6 +317,26 @@ def _limit_at_infinity(c: SecularCoefficients) -> FloatArray:
 #: importing numba and loading the cached kernel; smaller ones stay in numpy.
 COMPILED_MIN_POINTS = 10_000
 
+_EVERY_BATCH_COMPILED: ContextVar[bool] = ContextVar("every_batch_compiled", default=False)
+
+
+@contextmanager
+def compiled_kernel() -> Iterator[None]:
+    """Within this context every batch, however small, goes to the compiled kernel.
+
+    For callers that load numba anyway and call the kernel hundreds of times on a few points
+    (``hovertop design``: the hover, the mass and temperature windows, the finite magnet),
+    where the numpy kernel's ~1.5 ms of per-call overhead dominates and the compiled one
+    takes microseconds. The two agree to rounding (1e-12 relative, tests/test_stability.py).
+    The setting is per thread/context (a :class:`contextvars.ContextVar`) and restored on exit.
+    """
+    token = _EVERY_BATCH_COMPILED.set(True)
+    try:
+        yield
+    finally:
+        _EVERY_BATCH_COMPILED.reset(token)
+
+
 
 def _crossings(ends: FloatArray, level: FloatArray) -> FloatArray:
     """Number of monotone pieces (between consecutive ``ends``) that cross ``level``."""
@@ -348,13 +372,14 @@ def spin_window_kernel(c: SecularCoefficients) -> KernelResult:
 
     From :data:`COMPILED_MIN_POINTS` points on, the same method runs as a compiled per-point
     loop (:mod:`hovertop.compiled_windows`, numba), several times faster on large sweeps; the
-    two agree to rounding. Below it, whole-array numpy (no compilation or numba import).
+    two agree to rounding. Below it, whole-array numpy (no compilation or numba import),
+    except inside :func:`compiled_kernel`.
     """
     A4, A2, A0 = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (c.A4, c.A2, c.A0))
     B3, B1 = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (c.B3, c.B1))
     A4, A2, A0, B3, B1 = np.broadcast_arrays(A4, A2, A0, B3, B1)
     n = A4.shape[0]
-    if n >= COMPILED_MIN_POINTS and A4.ndim == 1:
+    if (n >= COMPILED_MIN_POINTS or _EVERY_BATCH_COMPILED.get()) and A4.ndim == 1:
         from hovertop.compiled_windows import window_kernel
 
         windows, omega, spin, is_max, vertical = window_kernel(A4, A2, A0, B3, B1)
