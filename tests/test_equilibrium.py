@@ -18,6 +18,8 @@ from hovertop.equilibrium import (
     equilibrium_heights,
     equilibrium_mass,
     maximum_lift,
+    refine_brackets,
+    scanned_roots,
     vertical_stability_height,
 )
 
@@ -92,3 +94,49 @@ def test_vertically_stable_from_the_surface():
     """A dipole's |H| is convex everywhere above it: stability starts at the lowest height."""
     dip = PointDipole(moment=-1.0)
     assert vertical_stability_height(dip, (0.1, 5.0)) == pytest.approx(0.1)
+
+
+def test_refine_brackets_closed_form_roots_and_a_jump():
+    """Every bracket refined at once: the zeros (k + 1/2) pi of cos to 1e-14 (the xtol asked,
+    plus rounding of x ~ 30), and a residual that jumps through zero (sign(x - c), no root)
+    ends at the jump, to the same tolerance."""
+    import numpy as np
+
+    k = np.arange(10)
+    a, b = k * np.pi + 0.3, k * np.pi + 2.9
+    roots = refine_brackets(np.cos, a, b, np.cos(a), np.cos(b), 1e-14)
+    np.testing.assert_allclose(roots, (k + 0.5) * np.pi, rtol=0, atol=2e-14)
+    c = 0.123456789
+    jump = refine_brackets(
+        lambda x: np.sign(x - c),
+        np.array([c - 0.05]),
+        np.array([c + 0.07]),
+        -np.ones(1),
+        np.ones(1),
+        1e-12,
+    )
+    assert abs(jump[0] - c) <= 2e-12
+
+
+def test_scanned_roots_of_the_loop_against_brentq_on_the_closed_form():
+    """The loop's force balance 3 h (1 + h^2)^(-5/2) = m (Eq. 18), two roots for m below the
+    peak lift: scanned_roots on the closed form agrees with scalar brentq on it (ROOT_TOL),
+    and equilibrium_heights on the loop source finds the same heights; a skipped jump cell
+    gives no root."""
+    import numpy as np
+    from scipy.optimize import brentq
+
+    m = 0.8 * PEAK_LIFT
+    grid = np.linspace(1e-3, 20.0, 4001)
+    found = scanned_roots(lambda h: 3 * h * (1 + h * h) ** -2.5 - m, grid, xtol=1e-14)
+    expected = [
+        brentq(lambda h: closed_form_lift(h) - m, 1e-3, 0.5, xtol=1e-14),
+        brentq(lambda h: closed_form_lift(h) - m, 0.5, 20.0, xtol=1e-14),
+    ]
+    assert found == pytest.approx(expected, abs=ROOT_TOL)
+    assert list(equilibrium_heights(LOOP, m).heights) == pytest.approx(expected, abs=ROOT_TOL)
+    residual = lambda h: 3 * h * (1 + h * h) ** -2.5 - m  # noqa: E731
+    cells = np.zeros(grid.size - 1, dtype=bool)
+    cells[np.searchsorted(grid, expected[0]) - 1] = True
+    only = scanned_roots(residual, grid, xtol=1e-14, jumps=cells)
+    assert only == pytest.approx(expected[1:], abs=ROOT_TOL)

@@ -62,7 +62,12 @@ from hovertop.errors import (
     VerticallyUnstableError,
 )
 from hovertop.fields.base import AxialField
-from hovertop.si import FORCE_BALANCE_TOLERANCE, LocalFieldTop, local_field_report
+from hovertop.si import (
+    FORCE_BALANCE_TOLERANCE,
+    LocalFieldTop,
+    first_window_rpm,
+    local_field_report,
+)
 from hovertop.stability import spin_windows
 from hovertop.top import Top
 from hovertop.units import STANDARD_GRAVITY, Quantity, Scales, rad_per_s_to_rpm
@@ -640,3 +645,47 @@ def test_small_I1_tends_to_the_classical_spin() -> None:
     homogeneous /= small.I3_kgm2
     assert math.isclose(lo, homogeneous, rel_tol=SMALL_I1_RTOL)
     assert math.isclose(hi, classical_hi, rel_tol=SMALL_I1_RTOL)
+
+
+def test_first_window_rpm_many_fields_at_once() -> None:
+    """The vectorised first window (design's profile Monte Carlo) of 200 fields around
+    Simon's point, with rows that LocalFieldTop refuses (B = 0, a gradient that attracts,
+    d2|B|/dz2 < 0, NaN) and rows out of balance: NaN where the report has no window or
+    refuses, else its edges to 1e-12 (the same conversions per field; only the kernel's
+    batching differs, so rounding only); and at a few rows the hand quartic (an independent
+    oracle) is stable 0.1 % inside each edge and not 0.1 % outside."""
+    from hovertop.presets import LEVITRON_TOP_SIMON
+
+    rng = np.random.default_rng(3)
+    n = 200
+    B = SIMON.field_T * rng.normal(1.0, 0.3, n)
+    dB = SIMON.gradient_T_per_m * rng.normal(1.0, 0.05, n)
+    d2B = SIMON.curvature_T_per_m2 * rng.normal(1.0, 0.5, n)  # some rows negative
+    B[:4], dB[4:8], d2B[8:12], B[12] = 0.0, -dB[4:8], -abs(d2B[8:12]), math.nan
+    got = first_window_rpm(LEVITRON_TOP_SIMON, B, dB, d2B)
+    assert got.shape == (n, 2)
+    checked = 0
+    for i in range(n):
+        try:
+            p = LocalFieldTop.from_top(LEVITRON_TOP_SIMON, B[i], dB[i], d2B[i])
+        except (HovertopError, ValueError):
+            assert np.all(np.isnan(got[i])), i
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ForceBalanceWarning)
+            windows = local_field_report(p).windows_rpm
+        if not windows:
+            assert np.all(np.isnan(got[i])), i
+            continue
+        np.testing.assert_allclose(got[i], windows[0], rtol=1e-12)
+        if checked < 5:
+            lo, hi = (rpm * 2 * math.pi / 60 for rpm in got[i])
+            assert all_roots_real(p, 1.001 * lo)
+            assert not all_roots_real(p, 0.999 * lo)
+            if math.isfinite(hi):
+                assert all_roots_real(p, 0.999 * hi)
+                assert not all_roots_real(p, 1.001 * hi)
+            checked += 1
+    assert np.isnan(got[:13]).all()
+    assert checked > 0  # rows with a window were compared...
+    assert np.isnan(got[:, 0]).sum() > 13  # ... and rows without one beyond the refused

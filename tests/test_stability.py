@@ -436,3 +436,33 @@ def test_cubic_solver_near_the_merge_point():
 def test_secular_coefficients_dataclass_shapes():
     c = SecularCoefficients(A4=1.0, A2=2.0, A0=-1.0, B3=-1.0, B1=-0.5)
     assert c.polynomial(2.0).tolist() == [1.0, -2.0, 2.0, -1.0, -1.0]
+
+
+def test_compiled_kernel_context_for_small_batches():
+    """Inside stability.compiled_kernel() a one-point batch goes to the compiled kernel
+    (hovertop.compiled_windows) and still gives the paper's window at h = 0.55 (7.0853,
+    19.3162; Sec. 3, 4 decimals as printed) and the numpy kernel's edges to EXACT; outside,
+    and after the context, the numpy kernel runs again (checked through a spy)."""
+    from hovertop import compiled_windows
+
+    coeffs = _disk_sweep(np.array([0.55]))
+    calls = []
+    original = compiled_windows.window_kernel
+
+    def spy(*args):
+        calls.append(1)
+        return original(*args)
+
+    numpy_windows = spin_window_kernel(coeffs).windows
+    try:
+        compiled_windows.window_kernel = spy
+        with stability.compiled_kernel():
+            inside = spin_window_kernel(coeffs).windows
+        after = spin_window_kernel(coeffs).windows
+    finally:
+        compiled_windows.window_kernel = original
+    assert len(calls) == 1
+    assert inside[0, 0, 0] == pytest.approx(7.0853, abs=5e-5)
+    assert inside[0, 0, 1] == pytest.approx(19.3162, abs=5e-5)
+    np.testing.assert_allclose(inside, numpy_windows, rtol=EXACT, atol=0)
+    np.testing.assert_array_equal(after, numpy_windows)

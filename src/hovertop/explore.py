@@ -45,7 +45,7 @@ import numpy as np
 
 from hovertop._validation import FloatArray, require_in_range
 from hovertop.design import Design, load_design
-from hovertop.equilibrium import equilibrium_mass, heights_of, lift
+from hovertop.equilibrium import equilibrium_mass, heights_of, lift, refine_brackets
 from hovertop.errors import HovertopError, InvalidParameterError
 from hovertop.fields.base import AxisymmetricSource
 from hovertop.fields.loop import CurrentLoop
@@ -381,33 +381,30 @@ _HOVER_XTOL = 1e-14
 
 
 def _hover_roots(source: Any, mass: float, moment: float) -> FloatArray:
-    """Heights (R) where mu H'(h) = m g (Eq. 8), all refined at once (vectorised Illinois).
+    """Heights (R) where mu H'(h) = m g (Eq. 8), all refined at once
+    (:func:`hovertop.equilibrium.refine_brackets`, vectorised Illinois).
 
-    The same scan as :func:`hovertop.equilibrium.equilibrium_heights` (4001 heights over the
-    source's range, one root per sign change, kinks of |H| dropped), but every bracket is
-    refined together, one vectorised lift per step, instead of by scalar brentq calls: the
-    difference between ~60 field evaluations and ~10 for a slider move.
+    The scan and refinement of :func:`hovertop.equilibrium.equilibrium_heights` (4001
+    heights over the source's range, one root per sign change, kinks of |H| dropped, every
+    bracket refined together, one vectorised lift per step), without its error messages:
+    an empty array where nothing balances.
     """
     lo, hi = heights_of(source)
     grid = np.linspace(lo, hi, _HOVER_SCAN_POINTS)
     r = lift(source, grid, moment) - mass
     field = np.sign(source.axial_derivatives(grid, 0)[0])
     # a sign change of the lift where the field itself changes sign is a kink of |H|, not a
-    # balance (equilibrium_heights drops those after refining them)
+    # balance (equilibrium_heights skips those cells too)
     idx = np.nonzero((np.sign(r[:-1]) * np.sign(r[1:]) < 0) & (field[:-1] == field[1:]))[0]
     exact = grid[:-1][r[:-1] == 0.0]
-    a, b, fa, fb = grid[idx], grid[idx + 1], r[idx], r[idx + 1]
-    for _ in range(60):
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = b - fb * (b - a) / (fb - fa)
-        c = np.where(np.isfinite(c), c, 0.5 * (a + b))
-        step = np.abs(c - b)
-        fc = lift(source, c, moment) - mass
-        swap = np.sign(fc) != np.sign(fb)
-        a, fa = np.where(swap, b, a), np.where(swap, fb, 0.5 * fa)  # Illinois: halve the end kept
-        b, fb = c, fc
-        if np.all((step <= _HOVER_XTOL) | (np.abs(b - a) <= _HOVER_XTOL) | (fb == 0.0)):
-            break
+    b = refine_brackets(
+        lambda h: lift(source, h, moment) - mass,
+        grid[idx],
+        grid[idx + 1],
+        r[idx],
+        r[idx + 1],
+        _HOVER_XTOL,
+    )
     roots = np.sort(np.concatenate([exact, b]))
     if roots.size:  # a sign change at a kink of |H| (the field passing zero) is no balance
         keep = np.abs(lift(source, roots, moment) - mass) <= 1e-9 * max(1.0, mass)
