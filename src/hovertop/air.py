@@ -80,7 +80,6 @@ from typing import Literal
 
 import numpy as np
 from scipy import constants
-from scipy.integrate import quad, solve_ivp
 
 from hovertop._validation import require_in_range, require_nonnegative, require_positive
 from hovertop.damping import Damping
@@ -500,6 +499,8 @@ def hover_time(
         if sd.exponent == 1.5:  # the laminar boundary layer: closed form
             time, method = 2.0 * I3 / sd.k * (w1**-0.5 - w0**-0.5), "closed form"
         else:
+            from scipy.integrate import quad  # here: scipy.integrate costs ~0.1 s to import
+
             value, _err = quad(lambda w: I3 / sd.torque(w), w1, w0, epsabs=0.0, epsrel=1e-12)
             time, method = float(value), "quadrature"
         message = f"launched at {rpm0:.0f} rpm: hovers {time:.4g} s, falls at {rpm1:.0f} rpm"
@@ -543,6 +544,8 @@ def spin_down_curve(
     sd = spin_down
     if sd.exponent == 1.5:
         return np.asarray((w0**-0.5 + sd.k * t / (2.0 * I3)) ** -2.0)
+    from scipy.integrate import solve_ivp  # here: scipy.integrate costs ~0.1 s to import
+
     sol = solve_ivp(
         lambda _t, y: -sd.k * np.abs(y) ** sd.exponent / I3,
         (0.0, float(t[-1]) if t[-1] > 0 else 1.0),

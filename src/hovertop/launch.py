@@ -542,8 +542,13 @@ def launch_mass_window(
     v = require_nonnegative("plate_speed", plate_speed, "sqrt(g R)")
     t_react = require_nonnegative("reaction_time", reaction_time, "sqrt(R/g)")
 
+    known: dict[float, float] = {}  # the edges re-ask for the scan's heights: answer those
+
     def margin(x: float) -> float:
-        return _margin_at(source, shape, float(x), v, t_react)
+        key = float(x)
+        if key not in known:
+            known[key] = _margin_at(source, shape, key, v, t_react)
+        return known[key]
 
     heights: list[tuple[float, float]] = []
     for w in height_windows(source, shape):
