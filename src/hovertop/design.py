@@ -896,7 +896,7 @@ def _hover(design: Design, base: Any, top: TopSI, *, modes: bool = True) -> dict
     if windows:
         w = windows[0]
         middle = 0.5 * (w.lower + w.upper) if math.isfinite(w.upper) else 2.0 * w.lower
-    if windows and modes:
+    if middle is not None and modes:
         m = mode_frequencies(t, field_here, middle)
         modes_Hz = [
             (float(f.real) * w0 / (2 * math.pi), lab)

@@ -583,9 +583,9 @@ class _StencilField:
         self.source = source
         self._memo: dict[bytes, tuple[FloatArray, FloatArray]] = {}
 
-    def field_and_gradient(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def field_and_gradient(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
         pts = np.ascontiguousarray(points, dtype=np.float64)
-        key = pts.tobytes()
+        key = pts.tobytes() + bytes(str(pts.shape), "ascii")
         hit = self._memo.get(key)
         if hit is None:
             H, G = field_and_gradient(self.source, pts)  # type: ignore[arg-type]
@@ -594,10 +594,10 @@ class _StencilField:
                 self._memo[key] = hit
         return hit[0].copy(), hit[1].copy()
 
-    def field(self, points: FloatArray) -> FloatArray:
+    def field(self, points: ArrayLike) -> FloatArray:
         return self.field_and_gradient(points)[0]
 
-    def gradient(self, points: FloatArray) -> FloatArray:
+    def gradient(self, points: ArrayLike) -> FloatArray:
         return self.field_and_gradient(points)[1]
 
 
