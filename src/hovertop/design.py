@@ -805,12 +805,15 @@ def _grams_per_m0(s: Scales) -> float:
     return s.to_si(Quantity.MASS, 1.0) * 1e3
 
 
-def _hover(design: Design, base: Any, top: TopSI, *, modes: bool = True) -> dict[str, Any]:
+def _hover(
+    design: Design, base: Any, top: TopSI, *, modes: bool = True, explain: bool = True
+) -> dict[str, Any]:
     """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI).
 
     ``modes=False`` leaves out the mode and adiabatic frequencies (``modes_Hz`` empty,
     ``vertical_Hz`` and ``lateral_Hz`` NaN), for the temperature scans that need only the
-    height and the windows."""
+    height and the windows; ``explain=False`` raises NoEquilibriumError without working out
+    the reason and remedy (for a scan that only asks whether the top hovers)."""
     s = _scales(design)
     # the compiled field table where the base has one (every axisymmetric base): the statics,
     # windows and linearisation below then run on compiled_fields' kernels
@@ -820,6 +823,8 @@ def _hover(design: Design, base: Any, top: TopSI, *, modes: bool = True) -> dict
     try:
         eq = equilibrium_heights(source, t.mass, t.moment, span)
     except NoEquilibriumError:
+        if not explain:
+            raise
         best = maximum_lift(source, t.moment, span)
         lift_kg = s.to_si(Quantity.MASS, best.lift)
         excess_g = (top.mass_kg - lift_kg) * 1e3
@@ -851,6 +856,8 @@ def _hover(design: Design, base: Any, top: TopSI, *, modes: bool = True) -> dict
             f"base. Remove {excess_g + 0.01 * lift_kg * 1e3:.3g} g, or {raise_by} (stronger or "
             f"larger magnets).{finite_note}"
         ) from None
+    if not eq.stable_heights and not explain:
+        raise NoEquilibriumError("no vertically stable equilibrium height")
     if not eq.stable_heights:
         from hovertop.equilibrium import vertical_stability_height
 
@@ -1235,9 +1242,11 @@ def _ballast_advice(ballast_g: float, washer_g: float) -> str:
     return text
 
 
-def _hover_at(design: Design, kelvin: float, *, modes: bool = True) -> dict[str, Any]:
+def _hover_at(
+    design: Design, kelvin: float, *, modes: bool = True, explain: bool = True
+) -> dict[str, Any]:
     """The hover ``kelvin`` K warmer (negative: cooler), each magnetisation scaled by its
-    temperature factor 1 + coefficient x kelvin (``modes``: as :func:`_hover`)."""
+    temperature factor 1 + coefficient x kelvin (``modes``, ``explain``: as :func:`_hover`)."""
     from dataclasses import replace
 
     factor_b = 1.0 + design.base_coefficient_per_K * kelvin
@@ -1246,13 +1255,13 @@ def _hover_at(design: Design, kelvin: float, *, modes: bool = True) -> dict[str,
         raise NoEquilibriumError(f"a magnetisation vanishes {kelvin:+g} K from here.")
     base = design.base if factor_b == 1.0 else _scaled_base(design.base, factor_b)
     top = replace(design.top, moment_Am2=design.top.moment_Am2 * factor_t)
-    return _hover(design, base, top, modes=modes)
+    return _hover(design, base, top, modes=modes, explain=explain)
 
 
 def _hovers_at(design: Design, kelvin: float) -> bool:
     """Whether the top still has a stable hover with some stable spin ``kelvin`` K away."""
     try:
-        return bool(_hover_at(design, kelvin, modes=False)["windows_rad_s"])
+        return bool(_hover_at(design, kelvin, modes=False, explain=False)["windows_rad_s"])
     except HovertopError:
         return False
 
