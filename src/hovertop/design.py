@@ -890,12 +890,15 @@ def _hover(
     # lowest one at which some spin is stable, else the lowest stable one
     h = eq.stable_heights[0]
     windows: tuple[Any, ...] = ()  # none at any stable height unless found below
+    field_here = None
     for candidate in eq.stable_heights:
-        found = spin_windows(t, source.axial_field(candidate))
+        field_at = source.axial_field(candidate)
+        found = spin_windows(t, field_at)
         if found:
-            h, windows = candidate, found
+            h, windows, field_here = candidate, found, field_at
             break
-    field_here = source.axial_field(h)
+    if field_here is None:
+        field_here = source.axial_field(h)
     w0 = s.omega0
     vertical, lateral = adiabatic_frequencies(t, field_here) if modes else (math.nan, math.nan)
     middle = None
