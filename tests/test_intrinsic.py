@@ -462,7 +462,10 @@ def test_zero_intrinsic_reproduces_the_pre_change_model() -> None:
         final = fly(system, _golden_y0(), 10.0).y[-1]
         np.testing.assert_allclose(final, golden, rtol=GOLDEN_RTOL, atol=1e-15)
     modes = linear_modes(System(LOOP_, TOP_, intrinsic=0.0), 12.0)
-    np.testing.assert_allclose(modes.frequencies, GOLDEN_FREQUENCIES, rtol=GOLDEN_RTOL)
+    # the frequencies come from the finite-difference Jacobian at the hover, whose rounding
+    # follows the hover point: moving it by 1e-15 R (the spread of equally good roots of
+    # Eq. 8) moves them by up to 1.1e-11 relative (measured), so 1e-10, not GOLDEN_RTOL
+    np.testing.assert_allclose(modes.frequencies, GOLDEN_FREQUENCIES, rtol=1e-10)
     damped = linear_modes(System(LOOP_, TOP_, damping=GOLDEN_DAMPING), 12.0)
     assert damped.growth_rate == pytest.approx(GOLDEN_DAMPED_GROWTH, rel=1e-9)  # FD noise 1e-12
 
