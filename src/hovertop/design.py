@@ -96,7 +96,7 @@ from hovertop.fields.profile import fit_axial_profile
 from hovertop.presets import PRESETS, TopSI, annulus, rod, top_from_parts
 from hovertop.region import FixedInertia, MassWindow, height_windows, mass_window, stability_region
 from hovertop.scan import bisect_edge, expand_bracket
-from hovertop.stability import mode_frequencies, spin_windows
+from hovertop.stability import compiled_kernel, mode_frequencies, spin_windows
 from hovertop.top import Top
 from hovertop.units import Quantity, Scales, rad_per_s_to_rpm, rpm_to_rad_per_s
 
@@ -875,7 +875,9 @@ def grams_per_m0(s: Scales) -> float:
     return s.to_si(Quantity.MASS, 1.0) * 1e3
 
 
-def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
+def hover_analysis(
+    design: Design, base: Any, top: TopSI, *, modes: bool = True, explain: bool = True
+) -> dict[str, Any]:
     """Hover height(s), windows and frequencies of ``top`` above ``base`` (SI).
 
     Parameters
@@ -887,6 +889,13 @@ def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
         The base (metres, tesla), e.g. ``design.base`` or :func:`scaled_base` of it.
     top : TopSI
         The top (kg, kg m^2, A m^2).
+    modes : bool
+        False leaves out the mode and adiabatic frequencies (``modes_Hz`` empty,
+        ``vertical_Hz`` and ``lateral_Hz`` NaN), for the temperature scans that need only the
+        height and the windows.
+    explain : bool
+        False raises NoEquilibriumError without working out the reason and remedy (for a
+        scan that only asks whether the top hovers).
 
     Returns
     -------
@@ -914,6 +923,8 @@ def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     try:
         eq = equilibrium_heights(source, t.mass, t.moment, span)
     except NoEquilibriumError:
+        if not explain:
+            raise
         best = maximum_lift(source, t.moment, span)
         lift_kg = s.to_si(Quantity.MASS, best.lift)
         excess_g = (top.mass_kg - lift_kg) * 1e3
@@ -945,6 +956,8 @@ def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
             f"base. Remove {excess_g + 0.01 * lift_kg * 1e3:.3g} g, or {raise_by} (stronger or "
             f"larger magnets).{finite_note}"
         ) from None
+    if not eq.stable_heights and not explain:
+        raise NoEquilibriumError("no vertically stable equilibrium height")
     if not eq.stable_heights:
         from hovertop.equilibrium import vertical_stability_height
 
@@ -976,21 +989,26 @@ def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
     # several stable heights can exist (a ring's field reverses over its hole): take the
     # lowest one at which some spin is stable, else the lowest stable one
     h = eq.stable_heights[0]
+    windows: tuple[Any, ...] = ()  # none at any stable height unless found below
+    field_here = None
     for candidate in eq.stable_heights:
-        if spin_windows(t, source.axial_field(candidate)):
-            h = candidate
+        field_at = source.axial_field(candidate)
+        found = spin_windows(t, field_at)
+        if found:
+            h, windows, field_here = candidate, found, field_at
             break
-    field_here = source.axial_field(h)
-    windows = spin_windows(t, field_here)
+    if field_here is None:
+        field_here = source.axial_field(h)
     w0 = s.omega0
-    vertical, lateral = adiabatic_frequencies(t, field_here)
+    vertical, lateral = adiabatic_frequencies(t, field_here) if modes else (math.nan, math.nan)
     middle = None
-    modes: list[tuple[float, str]] = []
+    modes_Hz: list[tuple[float, str]] = []
     if windows:
         w = windows[0]
         middle = 0.5 * (w.lower + w.upper) if math.isfinite(w.upper) else 2.0 * w.lower
+    if middle is not None and modes:
         m = mode_frequencies(t, field_here, middle)
-        modes = [
+        modes_Hz = [
             (float(f.real) * w0 / (2 * math.pi), lab)
             for f, lab in zip(m.frequencies, m.labels, strict=True)
         ]
@@ -1005,7 +1023,7 @@ def hover_analysis(design: Design, base: Any, top: TopSI) -> dict[str, Any]:
         "vertical_Hz": vertical * w0 / (2 * math.pi),
         "lateral_Hz": lateral * w0 / (2 * math.pi),
         "middle_rad_s": None if middle is None else middle * w0,
-        "modes_Hz": modes,
+        "modes_Hz": modes_Hz,
     }
 
 
@@ -1296,27 +1314,16 @@ def _profile_uncertainty(design: Design, height_m: float, samples: int = 400) ->
     Per edge of the first window: its mean and standard deviation (rpm) over the plausible
     fields that give a window; ``share_without_window`` is the fraction of plausible fields
     with no stable spin at all (or no vertical stability)."""
-    import warnings
-
-    from hovertop.errors import HovertopError
-    from hovertop.si import LocalFieldTop, local_field_report
+    from hovertop.si import first_window_rpm
 
     est = design.profile_fit.estimate(height_m)
     mean = np.array([est.B_T, est.dB_T_per_m, est.d2B_T_per_m2])
     cov = np.array(est.covariance)
     rng = np.random.default_rng(20261213)  # fixed seed: a reproducible report
-    top = design.top
-    lows, highs = [], []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for B, dB, d2B in rng.multivariate_normal(mean, cov, size=samples):
-            try:
-                rep = local_field_report(LocalFieldTop.from_top(top, B, dB, d2B))
-            except HovertopError:
-                continue
-            if rep.windows_rpm:
-                lows.append(rep.windows_rpm[0][0])
-                highs.append(rep.windows_rpm[0][1])
+    fields = rng.multivariate_normal(mean, cov, size=samples)
+    first = first_window_rpm(design.top, fields[:, 0], fields[:, 1], fields[:, 2])
+    has = ~np.isnan(first[:, 0])
+    lows, highs = list(first[has, 0]), list(first[has, 1])
     return {
         "B_T": est.B_T,
         "sigma_B_T": est.sigma_B_T,
@@ -1401,9 +1408,11 @@ def ballast_advice(ballast_g: float, washer_g: float) -> str:
     return text
 
 
-def _hover_at(design: Design, kelvin: float) -> dict[str, Any]:
+def _hover_at(
+    design: Design, kelvin: float, *, modes: bool = True, explain: bool = True
+) -> dict[str, Any]:
     """The hover ``kelvin`` K warmer (negative: cooler), each magnetisation scaled by its
-    temperature factor 1 + coefficient x kelvin."""
+    temperature factor 1 + coefficient x kelvin (``modes``, ``explain``: as :func:`_hover`)."""
     from dataclasses import replace
 
     factor_b = 1.0 + design.base_coefficient_per_K * kelvin
@@ -1412,13 +1421,13 @@ def _hover_at(design: Design, kelvin: float) -> dict[str, Any]:
         raise NoEquilibriumError(f"a magnetisation vanishes {kelvin:+g} K from here.")
     base = design.base if factor_b == 1.0 else scaled_base(design.base, factor_b)
     top = replace(design.top, moment_Am2=design.top.moment_Am2 * factor_t)
-    return hover_analysis(design, base, top)
+    return hover_analysis(design, base, top, modes=modes, explain=explain)
 
 
 def _hovers_at(design: Design, kelvin: float) -> bool:
     """Whether the top still has a stable hover with some stable spin ``kelvin`` K away."""
     try:
-        return bool(_hover_at(design, kelvin)["windows_rad_s"])
+        return bool(_hover_at(design, kelvin, modes=False, explain=False)["windows_rad_s"])
     except HovertopError:
         return False
 
@@ -1482,8 +1491,8 @@ def _temperature(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
     factor = (1.0 + design.base_coefficient_per_K) * (1.0 + design.top_coefficient_per_K)
     out["lift_percent_per_K"] = 100.0 * (factor - 1.0)
     try:
-        warm = _hover_at(design, _RATE_STEP_K)
-        cool = _hover_at(design, -_RATE_STEP_K)
+        warm = _hover_at(design, _RATE_STEP_K, modes=False)
+        cool = _hover_at(design, -_RATE_STEP_K, modes=False)
     except HovertopError as exc:
         out["error"] = f"the hover is lost within {_RATE_STEP_K:g} K: {exc}"
         return out
@@ -1770,6 +1779,13 @@ def hover_time_report(design: Design, launch_rpm: float | None = None) -> dict[s
 
 def analyse(design: Design, progress: Callable[[str], None] | None = None) -> DesignReport:
     """Compute the design report (SI units). See the module docstring."""
+    # the report calls the window kernel hundreds of times on one or a few points, and its
+    # compiled fields load numba anyway: the compiled kernel is then ~100x cheaper per call
+    with compiled_kernel():
+        return _analyse(design, progress)
+
+
+def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignReport:
     say = progress or (lambda _m: None)
     top = design.top
     say("hover height, windows and frequencies")

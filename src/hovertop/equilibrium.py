@@ -26,6 +26,7 @@ __all__ = [
     "equilibrium_mass",
     "lift",
     "maximum_lift",
+    "scanned_roots",
     "vertical_stability_height",
 ]
 
@@ -179,15 +180,41 @@ class Equilibria:
 
 
 def scanned_roots(
-    residual: Callable[[FloatArray], FloatArray], grid: FloatArray, xtol: float
+    residual: Callable[[FloatArray], FloatArray],
+    grid: FloatArray,
+    xtol: float,
+    *,
+    values: FloatArray | None = None,
+    jumps: FloatArray | None = None,
 ) -> list[float]:
-    """Roots of ``residual`` (vectorised over heights) bracketed on ``grid``, refined by brentq.
+    """Roots of ``residual`` (vectorised over heights) bracketed on ``grid``, refined together.
 
     Every sign change between neighbouring grid points gives one root (a grid point where
-    the residual is exactly zero counts once): :func:`hovertop.scan.grid_roots`. Used for
-    the force balance Eq. (8) of the point dipole and of the finite magnet.
+    the residual is exactly zero counts once): :func:`hovertop.scan.grid_roots`, every
+    bracket refined at once (vectorised Illinois, one ``residual`` call per step, each root
+    within ``xtol``). Used for the force balance Eq. (8) of the point dipole and of the
+    finite magnet.
+
+    Parameters
+    ----------
+    residual : callable
+        Vectorised over heights (R).
+    grid : ndarray, shape (n,)
+        Increasing heights, R.
+    xtol : float
+        Absolute tolerance of each root, R.
+    values : ndarray, shape (n,), optional
+        ``residual(grid)``, where the caller has it already.
+    jumps : ndarray of bool, shape (n - 1,), optional
+        Cells where the residual jumps through zero rather than passing it (the lift where
+        the axial field changes sign): no root is looked for there.
     """
-    return [float(h) for h in grid_roots(residual, grid, xtol=xtol)]
+    cells = None
+    if jumps is not None:
+        skip = np.asarray(jumps, dtype=bool)
+        cells = lambda i: i[~skip[i]]  # noqa: E731
+    roots = grid_roots(residual, grid, xtol=xtol, values=values, cells=cells, vectorised=True)
+    return [float(h) for h in roots]
 
 
 def equilibrium_heights(
@@ -223,11 +250,22 @@ def equilibrium_heights(
             f"height_range must satisfy 0 < low < high (units of R); got {height_range!r}."
         )
     heights = np.linspace(lo, hi, _SCAN_POINTS)
-    roots = scanned_roots(lambda h: lift(source, h, mu) - m, heights, xtol=1e-14)
+    H, dH = source.axial_derivatives(heights, 1)
+    sign = np.sign(H)
     # A sign change of the lift can also be a jump: where the axial field passes through zero,
     # |H| has a kink and -mu d|H|/dz flips sign without passing m. Such points are no
-    # equilibria (and the moment could not follow a vanishing field anyway): drop them.
-    roots = [h for h in roots if abs(float(lift(source, [h], mu)[0]) - m) <= 1e-9 * max(1.0, m)]
+    # equilibria (and the moment could not follow a vanishing field anyway): their cells are
+    # not refined, and a root that does not balance the weight is dropped.
+    roots = scanned_roots(
+        lambda h: lift(source, h, mu) - m,
+        heights,
+        xtol=1e-14,
+        values=-mu * sign * dH - m,  # lift(source, heights, mu) - m
+        jumps=sign[:-1] != sign[1:],
+    )
+    if roots:
+        miss = np.abs(lift(source, roots, mu) - m)
+        roots = [h for h, e in zip(roots, miss, strict=True) if e <= 1e-9 * max(1.0, m)]
     if not roots:
         best = maximum_lift(source, mu, (lo, hi))
         if best.lift <= 0.0:

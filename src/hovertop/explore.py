@@ -380,12 +380,13 @@ _HOVER_XTOL = 1e-14
 
 
 def _hover_roots(source: Any, mass: float, moment: float) -> FloatArray:
-    """Heights (R) where mu H'(h) = m g (Eq. 8), all refined at once (vectorised Illinois).
+    """Heights (R) where mu H'(h) = m g (Eq. 8), all refined at once
+    (:func:`hovertop.equilibrium.refine_brackets`, vectorised Illinois).
 
-    The same scan as :func:`hovertop.equilibrium.equilibrium_heights` (4001 heights over the
-    source's range, one root per sign change, kinks of |H| dropped), but every bracket is
-    refined together, one vectorised lift per step, instead of by scalar brentq calls: the
-    difference between ~60 field evaluations and ~10 for a slider move.
+    The scan and refinement of :func:`hovertop.equilibrium.equilibrium_heights` (4001
+    heights over the source's range, one root per sign change, kinks of |H| dropped, every
+    bracket refined together, one vectorised lift per step), without its error messages:
+    an empty array where nothing balances.
     """
     lo, hi = heights_of(source)
     grid = np.linspace(lo, hi, _HOVER_SCAN_POINTS)

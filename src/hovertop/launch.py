@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import optimize, stats
+from scipy import optimize
 
 from hovertop._validation import (
     FloatArray,
@@ -55,6 +55,7 @@ from hovertop._validation import (
     require_positive,
     require_real,
 )
+from hovertop.compiled_fields import CompiledSource
 from hovertop.damping import NO_DAMPING, Damping
 from hovertop.dynamics import (
     COMPLETED,
@@ -127,6 +128,8 @@ def _field_gradient(source: FieldSource, points: FloatArray) -> tuple[FloatArray
     """Field (n, 3) and gradient (n, 3, 3): the compiled loop kernel where the source is made
     of current loops (same formulas, ~1e-14 relative, and much faster per call), else the
     source's own."""
+    if isinstance(source, CompiledSource):  # compiled already (and loop_table's refusal,
+        return source.field_and_gradient(points)  # whose message reprs it, costs ~1 ms)
     try:
         loops = loop_table(source)
     except InvalidParameterError:
@@ -144,7 +147,8 @@ def _energy(source: FieldSource, top: Top, rho: ArrayLike, z: ArrayLike) -> Floa
 
 def _energy_gradient(source: FieldSource, top: Top, p: FloatArray) -> FloatArray:
     """(dE/drho, dE/dz) of E_eff at p = (rho, z): d|H|/dx_j = (H/|H|) . dH/dx_j."""
-    H, G = _field_gradient(source, _points(p[0], p[1]))
+    # the one point of _points(p[0], p[1]), built directly (the root finders' hot call)
+    H, G = _field_gradient(source, np.array([[p[0], 0.0, p[1]]], dtype=np.float64))
     n = H[0] / np.linalg.norm(H[0])
     d = n @ G[0]
     return np.array([top.moment * d[0], top.moment * d[2] + top.mass])
@@ -535,8 +539,13 @@ def launch_mass_window(
     v = require_nonnegative("plate_speed", plate_speed, "sqrt(g R)")
     t_react = require_nonnegative("reaction_time", reaction_time, "sqrt(R/g)")
 
+    known: dict[float, float] = {}  # the edges re-ask for the scan's heights: answer those
+
     def margin(x: float) -> float:
-        return _margin_at(source, shape, float(x), v, t_react)
+        key = float(x)
+        if key not in known:
+            known[key] = _margin_at(source, shape, key, v, t_react)
+        return known[key]
 
     heights: list[tuple[float, float]] = []
     for w in height_windows(source, shape):
@@ -920,6 +929,8 @@ def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
     """Wilson score interval for a share k/n (scipy.stats.binomtest's ``proportion_ci``)."""
     if n <= 0:
         return (0.0, 1.0)
+    from scipy import stats  # imported here: scipy.stats costs ~0.7 s of every CLI start
+
     ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
     return float(ci.low), float(ci.high)
 
