@@ -7,8 +7,10 @@ stays the one plain-Python module; numba is imported here and in the other compi
 only. The compiled functions are inlined into the integrator's kernels
 (:mod:`hovertop.fastpath`).
 
-Besides the model itself, two batch helpers serve the linearisation: :func:`points_many`
-(where the field is needed for k states) and :func:`physical_derivatives_many`.
+Besides the model itself, batch helpers serve the linearisation: :func:`points_many`
+(where the field is needed for k states), :func:`physical_derivatives_many`, and the reduced
+coordinates of :mod:`hovertop.linearize` about k equilibria (:func:`reduced_poses`, the states
+and field points of perturbations q, and :func:`reduced_rates`, their dq/dt).
 
 numba's on-disk cache of a kernel that inlines these functions checks only the kernel's own
 source file, not ``model.py``; so at import, cached kernels of the modules that inline the
@@ -17,6 +19,7 @@ model (:data:`_INLINING`) that are older than ``model.py`` are deleted and recom
 
 from __future__ import annotations
 
+import math
 import os
 import types
 from collections.abc import Callable
@@ -45,6 +48,8 @@ __all__ = [
     "mechanical_spin",
     "physical_derivatives_many",
     "points_many",
+    "reduced_poses",
+    "reduced_rates",
     "spin_about_axis",
 ]
 
@@ -169,4 +174,176 @@ def physical_derivatives_many(
     out = np.empty((r.shape[0], 12))
     c = np.ascontiguousarray
     _derivatives_many(c(params), nodes, weights, c(r), c(v), c(n), c(L), c(H), c(G), out)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Reduced coordinates of the linearisation (hovertop.linearize, module notes)
+# --------------------------------------------------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _reduced_poses(
+    position: FloatArray,
+    axis0: FloatArray,
+    e1: FloatArray,
+    e2: FloatArray,
+    ell: FloatArray,
+    q: FloatArray,
+    nodes: FloatArray,
+    r: FloatArray,
+    n: FloatArray,
+    L: FloatArray,
+    pts: FloatArray,
+) -> None:
+    for k in range(q.shape[0]):
+        for j in range(q.shape[1]):
+            qq = q[k, j]
+            raw = np.empty(3)
+            for i in range(3):
+                r[k, j, i] = position[k, i] + qq[i]
+                raw[i] = axis0[k, i] + qq[6] * e1[k, i] + qq[7] * e2[k, i]
+            norm = math.sqrt(raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2])
+            for i in range(3):
+                n[k, j, i] = raw[i] / norm
+                L[k, j, i] = ell[k] * n[k, j, i] + qq[8] * e1[k, i] + qq[9] * e2[k, i]
+            coupling_points(
+                nodes,
+                r[k, j, 0],
+                r[k, j, 1],
+                r[k, j, 2],
+                n[k, j, 0],
+                n[k, j, 1],
+                n[k, j, 2],
+                pts[k, j],
+            )
+
+
+def reduced_poses(
+    position: FloatArray,
+    axis0: FloatArray,
+    e1: FloatArray,
+    e2: FloatArray,
+    ell: FloatArray,
+    q: FloatArray,
+    nodes: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """States of the reduced coordinates q (k, p, 10) about k equilibria, and their field points.
+
+    position, axis0 (the unit axis n0), e1, e2 (an orthonormal basis perpendicular to n0):
+    (k, 3); ell (k,): the spin L . n held fixed. With q = (dr, dv, a, b, alpha, beta):
+    r = position + dr, n = (n0 + a e1 + b e2)/|...|, L = ell n + alpha e1 + beta e2.
+    Returns r, n, L (k, p, 3) and the coupling's nodes in space (k, p, N, 3), units of R.
+    """
+    c = np.ascontiguousarray
+    k, p = q.shape[0], q.shape[1]
+    r, n, L = np.empty((k, p, 3)), np.empty((k, p, 3)), np.empty((k, p, 3))
+    pts = np.empty((k, p, nodes.shape[0], 3))
+    _reduced_poses(
+        c(position),
+        c(axis0),
+        c(e1),
+        c(e2),
+        c(ell),
+        c(q, dtype=np.float64),
+        c(nodes),
+        r,
+        n,
+        L,
+        pts,
+    )
+    return r, n, L, pts
+
+
+@numba.njit(cache=True)
+def _reduced_rates(
+    params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
+    axis0: FloatArray,
+    e1: FloatArray,
+    e2: FloatArray,
+    ell: FloatArray,
+    q: FloatArray,
+    r: FloatArray,
+    n: FloatArray,
+    L: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+    out: FloatArray,
+) -> None:
+    work = np.empty(12)
+    d = np.empty(12)
+    Ld = np.empty(3)
+    for k in range(q.shape[0]):
+        n0, u1, u2 = axis0[k], e1[k], e2[k]
+        for j in range(q.shape[1]):
+            nn = n[k, j]
+            v = q[k, j, 3:6]
+            physical_derivative(
+                params[k], nodes, weights, r[k, j], v, nn, L[k, j], H[k, j], G[k, j], work, d
+            )
+            # ell held fixed: the torque along n (spin-down) is removed
+            ldn = d[9] * nn[0] + d[10] * nn[1] + d[11] * nn[2]
+            for i in range(3):
+                Ld[i] = d[9 + i] - ldn * nn[i]
+            nn0 = nn[0] * n0[0] + nn[1] * n0[1] + nn[2] * n0[2]
+            nd_n0 = d[6] * n0[0] + d[7] * n0[1] + d[8] * n0[2]
+            nd_e1 = d[6] * u1[0] + d[7] * u1[1] + d[8] * u1[2]
+            nd_e2 = d[6] * u2[0] + d[7] * u2[1] + d[8] * u2[2]
+            n_e1 = nn[0] * u1[0] + nn[1] * u1[1] + nn[2] * u1[2]
+            n_e2 = nn[0] * u2[0] + nn[1] * u2[1] + nn[2] * u2[2]
+            o = out[k, j]
+            for i in range(3):
+                o[i] = v[i]
+                o[3 + i] = d[3 + i]
+            o[6] = nd_e1 / nn0 - n_e1 * nd_n0 / (nn0 * nn0)
+            o[7] = nd_e2 / nn0 - n_e2 * nd_n0 / (nn0 * nn0)
+            t0 = Ld[0] - ell[k] * d[6]
+            t1 = Ld[1] - ell[k] * d[7]
+            t2 = Ld[2] - ell[k] * d[8]
+            o[8] = t0 * u1[0] + t1 * u1[1] + t2 * u1[2]
+            o[9] = t0 * u2[0] + t1 * u2[1] + t2 * u2[2]
+
+
+def reduced_rates(
+    params: FloatArray,
+    nodes: FloatArray,
+    weights: FloatArray,
+    axis0: FloatArray,
+    e1: FloatArray,
+    e2: FloatArray,
+    ell: FloatArray,
+    q: FloatArray,
+    r: FloatArray,
+    n: FloatArray,
+    L: FloatArray,
+    H: FloatArray,
+    G: FloatArray,
+) -> FloatArray:
+    """dq/dt (k, p, 10) of the reduced coordinates from :func:`reduced_poses`' states.
+
+    params (k, 12) (one row per equilibrium, layout :data:`hovertop.model.PARAMS`); H
+    (k, p, N, 3) and G (k, p, N, 3, 3) at the field points. dL/dt loses its part along n
+    (the spin ell is held fixed); da/dt, db/dt follow n through the chart, and
+    dalpha/dt, dbeta/dt = (dL/dt - ell dn/dt) . (e1, e2).
+    """
+    c = np.ascontiguousarray
+    out = np.empty((q.shape[0], q.shape[1], 10))
+    _reduced_rates(
+        c(params),
+        c(nodes),
+        c(weights),
+        c(axis0),
+        c(e1),
+        c(e2),
+        c(ell),
+        c(q, dtype=np.float64),
+        r,
+        n,
+        L,
+        c(H),
+        c(G),
+        out,
+    )
     return out

@@ -47,7 +47,7 @@ from scipy.optimize import root
 
 from hovertop._validation import FloatArray, require_positive, require_real
 from hovertop.compiled_fields import CompiledSource, compiled_source, field_gradient, lift_many
-from hovertop.compiled_model import physical_derivatives_many, points_many
+from hovertop.compiled_model import reduced_poses, reduced_rates
 from hovertop.coupling import nodes_of
 from hovertop.dynamics import System, field_and_gradient
 from hovertop.equilibrium import equilibrium_heights
@@ -354,53 +354,30 @@ def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
     Omega_s, s the intrinsic angular momentum, see :mod:`hovertop.intrinsic`): the torque
     along n (the spin-down friction, and the finite magnet's quadrature remainder) changes
     ell only, a slow drift of the spin that the quasi-static linearisation leaves out, so it
-    is removed here (dL/dt - (dL/dt . n) n drives alpha and beta).
+    is removed here (dL/dt - (dL/dt . n) n drives alpha and beta). The chart (q -> states
+    and back) is compiled (:func:`hovertop.compiled_model.reduced_poses` and
+    :func:`~hovertop.compiled_model.reduced_rates`); only the field comes from ``lin.source``.
     """
     k, p = q.shape[:2]
-    n0 = lin.axis[:, None, :]
-    e1_, e2_ = _basis(lin.axis)
-    e1, e2 = e1_[:, None, :], e2_[:, None, :]
-    ell = (lin.I3 * spin + lin.intrinsic)[:, None, None]
-    r = lin.position[:, None, :] + q[..., 0:3]
-    v = q[..., 3:6]
-    raw = n0 + q[..., 6:7] * e1 + q[..., 7:8] * e2
-    n = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
-    L = ell * n + q[..., 8:9] * e1 + q[..., 9:10] * e2
+    e1, e2 = _basis(lin.axis)
+    ell = lin.I3 * spin + lin.intrinsic
+    r, n, L, pts = reduced_poses(lin.position, lin.axis, e1, e2, ell, q, lin.nodes)
     N = lin.nodes.shape[0]
-    flat = (k * p, 3)
-    pts = points_many(lin.nodes, r.reshape(flat), n.reshape(flat))
     H, G = field_and_gradient(lin.source, pts.reshape(k * p * N, 3))  # type: ignore[arg-type]
-    d = physical_derivatives_many(
-        lin.params(p),
+    return reduced_rates(
+        lin.params(1),
         lin.nodes,
         lin.weights,
-        r.reshape(flat),
-        v.reshape(flat),
-        n.reshape(flat),
-        L.reshape(flat),
-        np.asarray(H, dtype=float).reshape(k * p, N, 3),
-        np.asarray(G, dtype=float).reshape(k * p, N, 3, 3),
-    ).reshape(k, p, 12)
-    v_dot, n_dot, L_dot = d[..., 3:6], d[..., 6:9], d[..., 9:12]
-
-    def dot(a: FloatArray, b: FloatArray) -> FloatArray:
-        return np.sum(a * b, axis=-1)
-
-    L_dot = L_dot - dot(L_dot, n)[..., None] * n  # ell held fixed (see above)
-    nn0 = dot(n, n0)
-    a_dot = dot(n_dot, e1) / nn0 - dot(n, e1) * dot(n_dot, n0) / nn0**2
-    b_dot = dot(n_dot, e2) / nn0 - dot(n, e2) * dot(n_dot, n0) / nn0**2
-    ell_term = L_dot - ell * n_dot
-    return np.concatenate(
-        [
-            v,
-            v_dot,
-            a_dot[..., None],
-            b_dot[..., None],
-            dot(ell_term, e1)[..., None],
-            dot(ell_term, e2)[..., None],
-        ],
-        axis=-1,
+        lin.axis,
+        e1,
+        e2,
+        ell,
+        q,
+        r,
+        n,
+        L,
+        np.asarray(H, dtype=float).reshape(k, p, N, 3),
+        np.asarray(G, dtype=float).reshape(k, p, N, 3, 3),
     )
 
 
@@ -409,12 +386,16 @@ def _jacobians(lin: _Linearisation, spin: float) -> FloatArray:
     k = lin.mass.shape[0]
     eye = np.eye(10)
 
-    def central(h: float) -> FloatArray:
-        q = np.broadcast_to(np.concatenate([h * eye, -h * eye]), (k, 20, 10))
-        f = _reduced_rhs(lin, spin, q)
-        return np.transpose((f[:, :10] - f[:, 10:]) / (2.0 * h), (0, 2, 1))
+    steps = (_FD_STEP, 0.5 * _FD_STEP)
+    # both steps' +-h perturbations in one call (one field pass for all of them)
+    q = np.concatenate([s * e for s in steps for e in (eye, -eye)])
+    f = _reduced_rhs(lin, spin, np.broadcast_to(q, (k, 40, 10)))
 
-    coarse, fine = central(_FD_STEP), central(0.5 * _FD_STEP)
+    def central(i: int, h: float) -> FloatArray:
+        plus, minus = f[:, 20 * i : 20 * i + 10], f[:, 20 * i + 10 : 20 * i + 20]
+        return np.transpose((plus - minus) / (2.0 * h), (0, 2, 1))
+
+    coarse, fine = central(0, steps[0]), central(1, steps[1])
     return fine + (fine - coarse) / 3.0
 
 
