@@ -286,7 +286,10 @@ def _basis(n0: FloatArray) -> tuple[FloatArray, FloatArray]:
     helper = np.where(use_y[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
     e1 = helper - np.sum(helper * n0, axis=1, keepdims=True) * n0
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(n0, e1)
+    e2 = np.empty_like(e1)  # n0 x e1, written out (np.cross costs more than the product)
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        e2[:, i] = n0[:, j] * e1[:, k] - n0[:, k] * e1[:, j]
+    return e1, e2
 
 
 @dataclass(frozen=True, slots=True)
@@ -549,7 +552,15 @@ def _modes_of(lam: npt_complex, spin: float) -> LinearModes:
 def _linear_modes_many(lin: _Linearisation, spin: float) -> list[LinearModes]:
     """:func:`linear_modes` at k equilibria at once (one field call for all Jacobians)."""
     lam = np.linalg.eigvals(_jacobians(lin, spin))
-    return [_modes_of(row, float(spin)) for row in lam]
+    # _modes_of for every row at once
+    scale = np.max(np.abs(lam), axis=1)
+    growth = np.max(lam.real, axis=1)
+    freqs = np.sort(np.abs(lam.imag), axis=1)[:, ::-1][:, ::2]
+    stable = growth <= STABILITY_TOLERANCE * scale
+    return [
+        LinearModes(float(spin), lam[i], freqs[i], float(growth[i]), bool(stable[i]))
+        for i in range(lam.shape[0])
+    ]
 
 
 def _bisect(stable_at: object, inside: float, outside: float, rtol: float) -> float:
@@ -747,15 +758,23 @@ def _lift(source: object, moment: float, pts: FloatArray) -> tuple[FloatArray, F
     return moment * grad_abs[:, [0, 2]], H
 
 
-def _balance(u: FloatArray, gravity: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _balance(
+    u: FloatArray, gravity: FloatArray | tuple[float, float, float, float]
+) -> tuple[FloatArray, FloatArray]:
     """Force balance residual f (across gravity) and the mass m (along it), for u = m g_vec.
 
-    ``gravity`` is (g_x, g_z) of :attr:`System.gravity` (units of g): f = (u x g)_y / |g|,
-    m = u.g / |g|^2.
+    ``gravity`` is (g_x, g_z) of :attr:`System.gravity` (units of g), or its
+    :func:`_gravity_terms`: f = (u x g)_y / |g|, m = u.g / |g|^2.
     """
+    gx, gz, norm, norm2 = gravity if isinstance(gravity, tuple) else _gravity_terms(gravity)
+    return (u[:, 1] * gx - u[:, 0] * gz) / norm, (u[:, 0] * gx + u[:, 1] * gz) / norm2
+
+
+def _gravity_terms(gravity: FloatArray) -> tuple[float, float, float, float]:
+    """(g_x, g_z, |g|, |g|^2) of (g_x, g_z), for :func:`_balance`."""
     gx, gz = float(gravity[0]), float(gravity[1])
     norm2 = gx * gx + gz * gz
-    return (u[:, 1] * gx - u[:, 0] * gz) / math.sqrt(norm2), (u[:, 0] * gx + u[:, 1] * gz) / norm2
+    return gx, gz, math.sqrt(norm2), norm2
 
 
 def _gravity_xz(source: object, tilt_deg: float) -> FloatArray:
@@ -773,9 +792,10 @@ class _Statics:
         source = compiled_source(source)  # the kernel of compiled_fields where it has one
         self.source, self.moment, self.tilt_deg = source, moment, tilt_deg
         self.gravity = _gravity_xz(source, tilt_deg)
+        self.terms = _gravity_terms(self.gravity)  # once, not at every balance
 
     def f_and_mass(self, pts: FloatArray) -> tuple[FloatArray, FloatArray]:
-        return _balance(_lift(self.source, self.moment, pts)[0], self.gravity)
+        return _balance(_lift(self.source, self.moment, pts)[0], self.terms)
 
     def project(self, p: FloatArray, normal: FloatArray) -> FloatArray | None:
         """Newton along ``normal`` from p onto f = 0 (None if it does not converge)."""
@@ -1061,11 +1081,25 @@ class _Judge:
         self.tilt_deg, self.fixed = tilt_deg, fixed_inertia
         self.statics = _Statics(source, shape.moment, tilt_deg)
         self.gravity = System(source, shape, tilt_deg).gravity  # type: ignore[arg-type]
+        # modes by point: a trace judges its points as it goes and the arcs judge them again
+        self._known: dict[tuple[float, float], LinearModes | None] = {}
 
     def modes_many(self, pts: FloatArray) -> list[LinearModes | None]:
-        """Modes at the equilibria (x, z) = pts (k, 2); None where the mass is not positive."""
+        """Modes at the equilibria (x, z) = pts (k, 2); None where the mass is not positive.
+
+        Each point is linearised once per judge (the rows of a batch are independent, so a
+        point's modes do not depend on the batch it came in).
+        """
+        keys = [(float(x), float(z)) for x, z in pts]
+        todo = [i for i, key in enumerate(keys) if key not in self._known]
+        if todo:
+            for i, modes in zip(todo, self._modes_many(pts[todo]), strict=True):
+                self._known[keys[i]] = modes
+        return [self._known[key] for key in keys]
+
+    def _modes_many(self, pts: FloatArray) -> list[LinearModes | None]:
         u, H = _lift(self.source, self.shape.moment, pts)
-        mass = _balance(u, self.statics.gravity)[1]
+        mass = _balance(u, self.statics.terms)[1]
         ok = np.isfinite(mass) & (mass > 0.0)
         out: list[LinearModes | None] = [None] * len(pts)
         if not ok.any():
@@ -1354,10 +1388,14 @@ def tilt_scan(
     fixed_inertia: bool = False,
     progress: object = None,
     n_scan: int = 32,
+    region: SearchRegion | None = None,
 ) -> list[TiltRow]:
-    """Mass window (m0) at each tilt (degrees) at ``spin`` (sqrt(g/R)), all branches each."""
+    """Mass window (m0) at each tilt (degrees) at ``spin`` (sqrt(g/R)), all branches each.
+
+    ``region`` (units of R) defaults to :func:`default_search_region`.
+    """
     tilts = np.atleast_1d(np.asarray(tilts_deg, dtype=float))
-    region = default_search_region(source, shape, fixed_inertia)
+    region = region or default_search_region(source, shape, fixed_inertia)
     rows: list[TiltRow] = []
     for i, tilt in enumerate(tilts):
         row = mass_window_at_spin(
