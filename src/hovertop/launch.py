@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import optimize, stats
+from scipy import optimize
 
 from hovertop._validation import (
     FloatArray,
@@ -946,6 +946,8 @@ def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
     """Wilson score interval for a share k/n (scipy.stats.binomtest's ``proportion_ci``)."""
     if n <= 0:
         return (0.0, 1.0)
+    from scipy import stats  # here, not at import: scipy.stats costs ~0.4 s to import
+
     ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
     return float(ci.low), float(ci.high)
 
