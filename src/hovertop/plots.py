@@ -64,7 +64,7 @@ def new_figure(
     Headless: the figure has its own Agg canvas, without pyplot (which is slower to import
     and keeps every figure until closed), and the user's backend is left alone.
     """
-    fig = Figure(figsize=size, layout="constrained")
+    fig = Figure(figsize=size, dpi=SAVE_DPI, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, ncols, squeeze=False)
     return fig, axes.ravel()
@@ -290,7 +290,11 @@ def mark_abscissae(ax: Axes, marks: Mapping[str, float | None], fontsize: float 
     right of its line, and failing that further down. Returns the Text artists.
     """
     fig = cast(Figure, ax.get_figure(root=True))
-    fig.draw_without_rendering()  # settle the layout so that the extents are final
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.execute(fig)  # settle the layout so that the extents are final (no draw)
+    else:
+        fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     to_axes = ax.transAxes.inverted()
     placed: list[Text] = []
