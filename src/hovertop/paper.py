@@ -9,6 +9,7 @@ data are computed here and drawn by :mod:`hovertop.plots`.
 from __future__ import annotations
 
 import csv
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -100,6 +101,13 @@ def paper_top(height: float, loop: CurrentLoop | None = None) -> Top:
     """The paper's disk top (a = 0.25 R) with the mass that hovers at ``height`` (Eq. 8)."""
     loop = loop or CurrentLoop()
     return Top.disk(mass=equilibrium_mass(loop, height), radius=PAPER_TOP_RADIUS)
+
+
+@functools.lru_cache(maxsize=4)
+def _critical_heights(loop: CurrentLoop) -> CriticalHeights:
+    """:func:`critical_heights` (R) of the paper's disk top above ``loop``, once per loop (the
+    table and Figs. 4-5 both need them; the loop is a frozen value, the result immutable)."""
+    return critical_heights(loop, Top.disk(mass=1.0, radius=PAPER_TOP_RADIUS))
 
 
 def _spin_ratio_coefficient(loop: CurrentLoop, height: float) -> tuple[float, list[float]]:
@@ -274,7 +282,7 @@ def paper_rows(loop: CurrentLoop | None = None, *, with_tilt: bool = True) -> li
     field = loop.axial_field(h)
     (window,) = spin_windows(top, field)
     shape = Top.disk(mass=1.0, radius=PAPER_TOP_RADIUS)
-    crit = critical_heights(loop, shape)
+    crit = _critical_heights(loop)
     masses = mass_window(loop, shape)
     ratio_c, _ = _spin_ratio_coefficient(loop, h)
     ratio_low, _ = _spin_ratio_coefficient(loop, RATIO_LOW_HEIGHT)
@@ -427,7 +435,7 @@ def region_data(
     """Data of Figs. 4 and 5: the region over heights h_min..0.68 R and the critical heights."""
     loop = loop or CurrentLoop()
     shape = Top.disk(mass=1.0, radius=PAPER_TOP_RADIUS)
-    crit = critical_heights(loop, shape)
+    crit = _critical_heights(loop)
     heights = np.linspace(crit.h_min + 1e-6, 0.68, n)
     extra = [x for x in (crit.h_c1, crit.h_c2, crit.h_c3) if x is not None]
     heights = np.unique(np.concatenate([heights, extra, np.nextafter(extra, 0)]))

@@ -95,14 +95,15 @@ def _branch_points(
 ) -> list[tuple[float, float, float]]:
     """(spin, omega, slope sign) where the curve Omega_s(omega) crosses spin = ``at``,
     largest omega first; the sign is that of d omega / d spin there."""
-    out = []
-    d = spin - at
-    for i in range(d.size - 1):
-        if np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] < 0:
-            f = d[i] / (d[i] - d[i + 1])
-            w = float(omega[i] + f * (omega[i + 1] - omega[i]))
-            slope = float(np.sign((omega[i + 1] - omega[i]) * (spin[i + 1] - spin[i])))
-            out.append((at, w, slope))
+    d = np.asarray(spin, dtype=float) - at
+    omega = np.asarray(omega, dtype=float)
+    spin = np.asarray(spin, dtype=float)
+    with np.errstate(invalid="ignore"):  # NaN gaps: not crossings
+        (idx,) = np.nonzero(np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (d[:-1] * d[1:] < 0))
+    f = d[idx] / (d[idx] - d[idx + 1])
+    w = omega[idx] + f * (omega[idx + 1] - omega[idx])
+    slope = np.sign((omega[idx + 1] - omega[idx]) * (spin[idx + 1] - spin[idx]))
+    out = [(at, float(wi), float(si)) for wi, si in zip(w, slope, strict=True)]
     return sorted(out, key=lambda p: -p[1])
 
 
