@@ -1291,7 +1291,7 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
 
     from hovertop._validation import require_real
     from hovertop.fields.loop import CurrentLoop
-    from hovertop.linearize import closing_tilt_analysis, tilt_scan
+    from hovertop.linearize import closing_tilt_analysis, default_search_region, tilt_scan
     from hovertop.top import Top
 
     spin = require_real("--spin", args.spin, "sqrt(g/R)")
@@ -1328,9 +1328,10 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    rows = tilt_scan(loop, shape, spin, tilts, fixed_inertia=fixed, progress=report)
+    region = default_search_region(loop, shape, fixed)  # one search region for both studies
+    rows = tilt_scan(loop, shape, spin, tilts, fixed_inertia=fixed, progress=report, region=region)
     print("[hovertop tilt] searching the closing tilt ...", file=sys.stderr, flush=True)
-    closing = closing_tilt_analysis(loop, shape, spin, fixed_inertia=fixed)
+    closing = closing_tilt_analysis(loop, shape, spin, fixed_inertia=fixed, region=region)
 
     def interval_doc(iv: Any) -> dict[str, Any]:
         return {

@@ -33,6 +33,9 @@ __all__ = [
 
 #: Resolution of the PNGs written by :func:`save`, dots per inch.
 SAVE_DPI = 150
+#: zlib level of those PNGs: 1 encodes faster than PIL's default 6 (files a few % larger);
+#: the pixels are the same (PNG is lossless).
+PNG_COMPRESSION = 1
 
 SPIN_LABEL = r"spin $\Omega_s$ [$\sqrt{g/R}$]"
 OMEGA_LABEL = r"mode frequency $\omega$ [$\sqrt{g/R}$]"
@@ -385,7 +388,14 @@ def save(fig: Figure, path: str) -> None:
     fig.dpi = SAVE_DPI
     try:
         canvas.draw()
-        mpl_image.imsave(path, canvas.buffer_rgba(), format="png", origin="upper", dpi=SAVE_DPI)
+        mpl_image.imsave(
+            path,
+            canvas.buffer_rgba(),
+            format="png",
+            origin="upper",
+            dpi=SAVE_DPI,
+            pil_kwargs={"compress_level": PNG_COMPRESSION},
+        )
     finally:
         fig.dpi = dpi
 
