@@ -387,10 +387,10 @@ def save(fig: Figure, path: str) -> None:
     dpi = fig.dpi
     fig.dpi = SAVE_DPI
     try:
-        canvas.draw()
+        canvas.draw()  # type: ignore[no-untyped-call]
         mpl_image.imsave(
             path,
-            canvas.buffer_rgba(),
+            canvas.buffer_rgba(),  # type: ignore[no-untyped-call]
             format="png",
             origin="upper",
             dpi=SAVE_DPI,
