@@ -2484,8 +2484,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Recompute every number Gov, Shtrikman & Thomas quote (spin window, critical "
             "heights, mass window and tolerance) and regenerate Figs. 2-5 with their data. "
-            "Takes about a minute of CPU time, up to three on a busy machine (progress on "
-            "stderr)."
+            "Takes about 10 s of CPU time (progress on stderr)."
         ),
     )
     p.add_argument(
@@ -2697,7 +2696,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Masses that hover stably at one spin on a tilted loop base: every "
         "equilibrium branch is traced (no cap at the level base's maximum lift) and judged by "
         "the linearised full model; each window edge is a fold of the statics or a spin "
-        "boundary. Then the tilt that closes the window. Takes about 5-15 s.",
+        "boundary. Then the tilt that closes the window. Takes about 3 s.",
     )
     tl.add_argument("--spin", type=_SPIN, required=True, help="spin Omega_s, sqrt(g/R)")
     _add_top_flags(tl, kept=" (kept fixed as the mass varies)")
