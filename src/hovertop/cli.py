@@ -2484,7 +2484,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Recompute every number Gov, Shtrikman & Thomas quote (spin window, critical "
             "heights, mass window and tolerance) and regenerate Figs. 2-5 with their data. "
-            "Takes about 10 s of CPU time (progress on stderr)."
+            "Takes a few seconds of CPU time, about 10 s (progress on stderr)."
         ),
     )
     p.add_argument(
