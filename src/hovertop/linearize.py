@@ -934,9 +934,9 @@ def equilibrium_branches(
             else:
                 seeds.append(np.array([xs[i], zs[j] + w * (zs[j + 1] - zs[j])]))
     branches: list[EquilibriumBranch] = []
-    traced: list[FloatArray] = []
+    traced = np.empty((0, 2))  # every point traced so far (a seed near one is skipped)
     for seed in seeds:
-        if traced and min(np.min(np.linalg.norm(t - seed, axis=1)) for t in traced) < ds:
+        if traced.size and np.min(np.linalg.norm(traced - seed, axis=1)) < ds:
             continue
         tangent = statics.tangent(seed)
         start = statics.project(seed, _normal(tangent))
@@ -950,7 +950,7 @@ def equilibrium_branches(
             pts = backward[::-1] + forward[1:]
         arr = np.array(pts)
         _f, mass = statics.f_and_mass(arr)
-        traced.append(arr)
+        traced = np.concatenate([traced, arr])
         # split at non-positive masses (not equilibria)
         good = mass > 0.0
         for run in _runs(good):
