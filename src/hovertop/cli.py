@@ -1291,7 +1291,7 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
 
     from hovertop._validation import require_real
     from hovertop.fields.loop import CurrentLoop
-    from hovertop.linearize import closing_tilt_analysis, tilt_scan
+    from hovertop.linearize import closing_tilt_analysis, default_search_region, tilt_scan
     from hovertop.top import Top
 
     spin = require_real("--spin", args.spin, "sqrt(g/R)")
@@ -1328,9 +1328,10 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    rows = tilt_scan(loop, shape, spin, tilts, fixed_inertia=fixed, progress=report)
+    region = default_search_region(loop, shape, fixed)  # one search region for both studies
+    rows = tilt_scan(loop, shape, spin, tilts, fixed_inertia=fixed, progress=report, region=region)
     print("[hovertop tilt] searching the closing tilt ...", file=sys.stderr, flush=True)
-    closing = closing_tilt_analysis(loop, shape, spin, fixed_inertia=fixed)
+    closing = closing_tilt_analysis(loop, shape, spin, fixed_inertia=fixed, region=region)
 
     def interval_doc(iv: Any) -> dict[str, Any]:
         return {
@@ -2483,8 +2484,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Recompute every number Gov, Shtrikman & Thomas quote (spin window, critical "
             "heights, mass window and tolerance) and regenerate Figs. 2-5 with their data. "
-            "Takes about a minute of CPU time, up to three on a busy machine (progress on "
-            "stderr)."
+            "Takes a few seconds of CPU time, about 10 s (progress on stderr)."
         ),
     )
     p.add_argument(
@@ -2696,7 +2696,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Masses that hover stably at one spin on a tilted loop base: every "
         "equilibrium branch is traced (no cap at the level base's maximum lift) and judged by "
         "the linearised full model; each window edge is a fold of the statics or a spin "
-        "boundary. Then the tilt that closes the window. Takes about 5-15 s.",
+        "boundary. Then the tilt that closes the window. Takes about 3 s.",
     )
     tl.add_argument("--spin", type=_SPIN, required=True, help="spin Omega_s, sqrt(g/R)")
     _add_top_flags(tl, kept=" (kept fixed as the mass varies)")

@@ -47,7 +47,7 @@ from scipy.optimize import root
 
 from hovertop._validation import FloatArray, require_positive, require_real
 from hovertop.compiled_fields import CompiledSource, compiled_source, field_gradient, lift_many
-from hovertop.compiled_model import physical_derivatives_many, points_many
+from hovertop.compiled_model import reduced_poses, reduced_rates
 from hovertop.coupling import nodes_of
 from hovertop.dynamics import System, field_and_gradient
 from hovertop.equilibrium import equilibrium_heights
@@ -287,7 +287,10 @@ def _basis(n0: FloatArray) -> tuple[FloatArray, FloatArray]:
     helper = np.where(use_y[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
     e1 = helper - np.sum(helper * n0, axis=1, keepdims=True) * n0
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(n0, e1)
+    e2 = np.empty_like(e1)  # n0 x e1, written out (np.cross costs more than the product)
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        e2[:, i] = n0[:, j] * e1[:, k] - n0[:, k] * e1[:, j]
+    return e1, e2
 
 
 @dataclass(frozen=True, slots=True)
@@ -355,53 +358,30 @@ def _reduced_rhs(lin: _Linearisation, spin: float, q: FloatArray) -> FloatArray:
     Omega_s, s the intrinsic angular momentum, see :mod:`hovertop.intrinsic`): the torque
     along n (the spin-down friction, and the finite magnet's quadrature remainder) changes
     ell only, a slow drift of the spin that the quasi-static linearisation leaves out, so it
-    is removed here (dL/dt - (dL/dt . n) n drives alpha and beta).
+    is removed here (dL/dt - (dL/dt . n) n drives alpha and beta). The chart (q -> states
+    and back) is compiled (:func:`hovertop.compiled_model.reduced_poses` and
+    :func:`~hovertop.compiled_model.reduced_rates`); only the field comes from ``lin.source``.
     """
     k, p = q.shape[:2]
-    n0 = lin.axis[:, None, :]
-    e1_, e2_ = _basis(lin.axis)
-    e1, e2 = e1_[:, None, :], e2_[:, None, :]
-    ell = (lin.I3 * spin + lin.intrinsic)[:, None, None]
-    r = lin.position[:, None, :] + q[..., 0:3]
-    v = q[..., 3:6]
-    raw = n0 + q[..., 6:7] * e1 + q[..., 7:8] * e2
-    n = raw / np.linalg.norm(raw, axis=-1, keepdims=True)
-    L = ell * n + q[..., 8:9] * e1 + q[..., 9:10] * e2
+    e1, e2 = _basis(lin.axis)
+    ell = lin.I3 * spin + lin.intrinsic
+    r, n, L, pts = reduced_poses(lin.position, lin.axis, e1, e2, ell, q, lin.nodes)
     N = lin.nodes.shape[0]
-    flat = (k * p, 3)
-    pts = points_many(lin.nodes, r.reshape(flat), n.reshape(flat))
     H, G = field_and_gradient(lin.source, pts.reshape(k * p * N, 3))  # type: ignore[arg-type]
-    d = physical_derivatives_many(
-        lin.params(p),
+    return reduced_rates(
+        lin.params(1),
         lin.nodes,
         lin.weights,
-        r.reshape(flat),
-        v.reshape(flat),
-        n.reshape(flat),
-        L.reshape(flat),
-        np.asarray(H, dtype=float).reshape(k * p, N, 3),
-        np.asarray(G, dtype=float).reshape(k * p, N, 3, 3),
-    ).reshape(k, p, 12)
-    v_dot, n_dot, L_dot = d[..., 3:6], d[..., 6:9], d[..., 9:12]
-
-    def dot(a: FloatArray, b: FloatArray) -> FloatArray:
-        return np.sum(a * b, axis=-1)
-
-    L_dot = L_dot - dot(L_dot, n)[..., None] * n  # ell held fixed (see above)
-    nn0 = dot(n, n0)
-    a_dot = dot(n_dot, e1) / nn0 - dot(n, e1) * dot(n_dot, n0) / nn0**2
-    b_dot = dot(n_dot, e2) / nn0 - dot(n, e2) * dot(n_dot, n0) / nn0**2
-    ell_term = L_dot - ell * n_dot
-    return np.concatenate(
-        [
-            v,
-            v_dot,
-            a_dot[..., None],
-            b_dot[..., None],
-            dot(ell_term, e1)[..., None],
-            dot(ell_term, e2)[..., None],
-        ],
-        axis=-1,
+        lin.axis,
+        e1,
+        e2,
+        ell,
+        q,
+        r,
+        n,
+        L,
+        np.asarray(H, dtype=float).reshape(k, p, N, 3),
+        np.asarray(G, dtype=float).reshape(k, p, N, 3, 3),
     )
 
 
@@ -410,12 +390,16 @@ def _jacobians(lin: _Linearisation, spin: float) -> FloatArray:
     k = lin.mass.shape[0]
     eye = np.eye(10)
 
-    def central(h: float) -> FloatArray:
-        q = np.broadcast_to(np.concatenate([h * eye, -h * eye]), (k, 20, 10))
-        f = _reduced_rhs(lin, spin, q)
-        return np.transpose((f[:, :10] - f[:, 10:]) / (2.0 * h), (0, 2, 1))
+    steps = (_FD_STEP, 0.5 * _FD_STEP)
+    # both steps' +-h perturbations in one call (one field pass for all of them)
+    q = np.concatenate([s * e for s in steps for e in (eye, -eye)])
+    f = _reduced_rhs(lin, spin, np.broadcast_to(q, (k, 40, 10)))
 
-    coarse, fine = central(_FD_STEP), central(0.5 * _FD_STEP)
+    def central(i: int, h: float) -> FloatArray:
+        plus, minus = f[:, 20 * i : 20 * i + 10], f[:, 20 * i + 10 : 20 * i + 20]
+        return np.transpose((plus - minus) / (2.0 * h), (0, 2, 1))
+
+    coarse, fine = central(0, steps[0]), central(1, steps[1])
     return fine + (fine - coarse) / 3.0
 
 
@@ -569,7 +553,15 @@ def _modes_of(lam: npt_complex, spin: float) -> LinearModes:
 def _linear_modes_many(lin: _Linearisation, spin: float) -> list[LinearModes]:
     """:func:`linear_modes` at k equilibria at once (one field call for all Jacobians)."""
     lam = np.linalg.eigvals(_jacobians(lin, spin))
-    return [_modes_of(row, float(spin)) for row in lam]
+    # _modes_of for every row at once
+    scale = np.max(np.abs(lam), axis=1)
+    growth = np.max(lam.real, axis=1)
+    freqs = np.sort(np.abs(lam.imag), axis=1)[:, ::-1][:, ::2]
+    stable = growth <= STABILITY_TOLERANCE * scale
+    return [
+        LinearModes(float(spin), lam[i], freqs[i], float(growth[i]), bool(stable[i]))
+        for i in range(lam.shape[0])
+    ]
 
 
 class _StencilField:
@@ -782,15 +774,23 @@ def _lift(source: object, moment: float, pts: FloatArray) -> tuple[FloatArray, F
     return moment * grad_abs[:, [0, 2]], H
 
 
-def _balance(u: FloatArray, gravity: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _balance(
+    u: FloatArray, gravity: FloatArray | tuple[float, float, float, float]
+) -> tuple[FloatArray, FloatArray]:
     """Force balance residual f (across gravity) and the mass m (along it), for u = m g_vec.
 
-    ``gravity`` is (g_x, g_z) of :attr:`System.gravity` (units of g): f = (u x g)_y / |g|,
-    m = u.g / |g|^2.
+    ``gravity`` is (g_x, g_z) of :attr:`System.gravity` (units of g), or its
+    :func:`_gravity_terms`: f = (u x g)_y / |g|, m = u.g / |g|^2.
     """
+    gx, gz, norm, norm2 = gravity if isinstance(gravity, tuple) else _gravity_terms(gravity)
+    return (u[:, 1] * gx - u[:, 0] * gz) / norm, (u[:, 0] * gx + u[:, 1] * gz) / norm2
+
+
+def _gravity_terms(gravity: FloatArray) -> tuple[float, float, float, float]:
+    """(g_x, g_z, |g|, |g|^2) of (g_x, g_z), for :func:`_balance`."""
     gx, gz = float(gravity[0]), float(gravity[1])
     norm2 = gx * gx + gz * gz
-    return (u[:, 1] * gx - u[:, 0] * gz) / math.sqrt(norm2), (u[:, 0] * gx + u[:, 1] * gz) / norm2
+    return gx, gz, math.sqrt(norm2), norm2
 
 
 def _gravity_xz(source: object, tilt_deg: float) -> FloatArray:
@@ -808,9 +808,10 @@ class _Statics:
         source = compiled_source(source)  # the kernel of compiled_fields where it has one
         self.source, self.moment, self.tilt_deg = source, moment, tilt_deg
         self.gravity = _gravity_xz(source, tilt_deg)
+        self.terms = _gravity_terms(self.gravity)  # once, not at every balance
 
     def f_and_mass(self, pts: FloatArray) -> tuple[FloatArray, FloatArray]:
-        return _balance(_lift(self.source, self.moment, pts)[0], self.gravity)
+        return _balance(_lift(self.source, self.moment, pts)[0], self.terms)
 
     def project(self, p: FloatArray, normal: FloatArray) -> FloatArray | None:
         """Newton along ``normal`` from p onto f = 0 (None if it does not converge)."""
@@ -949,9 +950,9 @@ def equilibrium_branches(
             else:
                 seeds.append(np.array([xs[i], zs[j] + w * (zs[j + 1] - zs[j])]))
     branches: list[EquilibriumBranch] = []
-    traced: list[FloatArray] = []
+    traced = np.empty((0, 2))  # every point traced so far (a seed near one is skipped)
     for seed in seeds:
-        if traced and min(np.min(np.linalg.norm(t - seed, axis=1)) for t in traced) < ds:
+        if traced.size and np.min(np.linalg.norm(traced - seed, axis=1)) < ds:
             continue
         tangent = statics.tangent(seed)
         start = statics.project(seed, _normal(tangent))
@@ -965,7 +966,7 @@ def equilibrium_branches(
             pts = backward[::-1] + forward[1:]
         arr = np.array(pts)
         _f, mass = statics.f_and_mass(arr)
-        traced.append(arr)
+        traced = np.concatenate([traced, arr])
         # split at non-positive masses (not equilibria)
         good = mass > 0.0
         for run in _runs(good):
@@ -1096,11 +1097,25 @@ class _Judge:
         self.tilt_deg, self.fixed = tilt_deg, fixed_inertia
         self.statics = _Statics(source, shape.moment, tilt_deg)
         self.gravity = System(source, shape, tilt_deg).gravity  # type: ignore[arg-type]
+        # modes by point: a trace judges its points as it goes and the arcs judge them again
+        self._known: dict[tuple[float, float], LinearModes | None] = {}
 
     def modes_many(self, pts: FloatArray) -> list[LinearModes | None]:
-        """Modes at the equilibria (x, z) = pts (k, 2); None where the mass is not positive."""
+        """Modes at the equilibria (x, z) = pts (k, 2); None where the mass is not positive.
+
+        Each point is linearised once per judge (the rows of a batch are independent, so a
+        point's modes do not depend on the batch it came in).
+        """
+        keys = [(float(x), float(z)) for x, z in pts]
+        todo = [i for i, key in enumerate(keys) if key not in self._known]
+        if todo:
+            for i, modes in zip(todo, self._modes_many(pts[todo]), strict=True):
+                self._known[keys[i]] = modes
+        return [self._known[key] for key in keys]
+
+    def _modes_many(self, pts: FloatArray) -> list[LinearModes | None]:
         u, H = _lift(self.source, self.shape.moment, pts)
-        mass = _balance(u, self.statics.gravity)[1]
+        mass = _balance(u, self.statics.terms)[1]
         ok = np.isfinite(mass) & (mass > 0.0)
         out: list[LinearModes | None] = [None] * len(pts)
         if not ok.any():
@@ -1386,10 +1401,14 @@ def tilt_scan(
     fixed_inertia: bool = False,
     progress: object = None,
     n_scan: int = 32,
+    region: SearchRegion | None = None,
 ) -> list[TiltRow]:
-    """Mass window (m0) at each tilt (degrees) at ``spin`` (sqrt(g/R)), all branches each."""
+    """Mass window (m0) at each tilt (degrees) at ``spin`` (sqrt(g/R)), all branches each.
+
+    ``region`` (units of R) defaults to :func:`default_search_region`.
+    """
     tilts = np.atleast_1d(np.asarray(tilts_deg, dtype=float))
-    region = default_search_region(source, shape, fixed_inertia)
+    region = region or default_search_region(source, shape, fixed_inertia)
     rows: list[TiltRow] = []
     for i, tilt in enumerate(tilts):
         row = mass_window_at_spin(

@@ -11,13 +11,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import cast
 
-import matplotlib
-
-matplotlib.use("Agg")  # headless: figures are written to files
-
-import matplotlib.pyplot as plt
+import matplotlib.image as mpl_image
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.text import Text
 
@@ -33,6 +30,12 @@ __all__ = [
     "plot_scaling",
     "plot_stability_region",
 ]
+
+#: Resolution of the PNGs written by :func:`save`, dots per inch.
+SAVE_DPI = 150
+#: zlib level of those PNGs: 1 encodes faster than PIL's default 6 (files a few % larger);
+#: the pixels are the same (PNG is lossless).
+PNG_COMPRESSION = 1
 
 SPIN_LABEL = r"spin $\Omega_s$ [$\sqrt{g/R}$]"
 OMEGA_LABEL = r"mode frequency $\omega$ [$\sqrt{g/R}$]"
@@ -59,8 +62,14 @@ class ModeCurves:
 def new_figure(
     ncols: int = 1, nrows: int = 1, size: tuple[float, float] = (6.4, 4.8)
 ) -> tuple[Figure, np.ndarray]:
-    """A figure with a grid of Axes (returned as a flat array)."""
-    fig, axes = plt.subplots(nrows, ncols, figsize=size, squeeze=False, layout="constrained")
+    """A figure with a grid of Axes (returned as a flat array).
+
+    Headless: the figure has its own Agg canvas, without pyplot (which is slower to import
+    and keeps every figure until closed), and the user's backend is left alone.
+    """
+    fig = Figure(figsize=size, dpi=SAVE_DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False)
     return fig, axes.ravel()
 
 
@@ -89,14 +98,15 @@ def _branch_points(
 ) -> list[tuple[float, float, float]]:
     """(spin, omega, slope sign) where the curve Omega_s(omega) crosses spin = ``at``,
     largest omega first; the sign is that of d omega / d spin there."""
-    out = []
-    d = spin - at
-    for i in range(d.size - 1):
-        if np.isfinite(d[i]) and np.isfinite(d[i + 1]) and d[i] * d[i + 1] < 0:
-            f = d[i] / (d[i] - d[i + 1])
-            w = float(omega[i] + f * (omega[i + 1] - omega[i]))
-            slope = float(np.sign((omega[i + 1] - omega[i]) * (spin[i + 1] - spin[i])))
-            out.append((at, w, slope))
+    d = np.asarray(spin, dtype=float) - at
+    omega = np.asarray(omega, dtype=float)
+    spin = np.asarray(spin, dtype=float)
+    with np.errstate(invalid="ignore"):  # NaN gaps: not crossings
+        (idx,) = np.nonzero(np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (d[:-1] * d[1:] < 0))
+    f = d[idx] / (d[idx] - d[idx + 1])
+    w = omega[idx] + f * (omega[idx + 1] - omega[idx])
+    slope = np.sign((omega[idx + 1] - omega[idx]) * (spin[idx + 1] - spin[idx]))
+    out = [(at, float(wi), float(si)) for wi, si in zip(w, slope, strict=True)]
     return sorted(out, key=lambda p: -p[1])
 
 
@@ -284,7 +294,11 @@ def mark_abscissae(ax: Axes, marks: Mapping[str, float | None], fontsize: float 
     right of its line, and failing that further down. Returns the Text artists.
     """
     fig = cast(Figure, ax.get_figure(root=True))
-    fig.draw_without_rendering()  # settle the layout so that the extents are final
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.execute(fig)  # settle the layout so that the extents are final (no draw)
+    else:
+        fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     to_axes = ax.transAxes.inverted()
     placed: list[Text] = []
@@ -360,9 +374,30 @@ def plot_mass_region(
 
 
 def save(fig: Figure, path: str) -> None:
-    """Write ``fig`` to ``path`` (PNG, 150 dpi) and close it."""
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    """Write ``fig`` to ``path`` (PNG, 150 dpi; another suffix goes through ``savefig``).
+
+    A PNG is drawn once: ``savefig`` first draws the whole figure without output to settle
+    a layout engine and then draws it again to render it; here the one draw runs the layout
+    engine and renders (the same pixels, a third less time).
+    """
+    if not path.lower().endswith(".png"):
+        fig.savefig(path, dpi=SAVE_DPI)
+        return
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    dpi = fig.dpi
+    fig.dpi = SAVE_DPI
+    try:
+        canvas.draw()  # type: ignore[no-untyped-call]
+        mpl_image.imsave(
+            path,
+            canvas.buffer_rgba(),  # type: ignore[no-untyped-call]
+            format="png",
+            origin="upper",
+            dpi=SAVE_DPI,
+            pil_kwargs={"compress_level": PNG_COMPRESSION},
+        )
+    finally:
+        fig.dpi = dpi
 
 
 def plot_flight(
