@@ -58,9 +58,11 @@ scales_strategy = st.builds(
     moment_Am2=_log_uniform(1e-4, 1e4),
     gravity_m_s2=_log_uniform(1e-2, 1e3),
 )
+# |x| below 1e-200 is left out: a factor < 1 takes 2.2e-308 into the subnormals, where a round
+# trip loses digits (float64, not the conversion); no physical value comes near it.
 values = st.floats(
     min_value=-1e12, max_value=1e12, allow_nan=False, allow_infinity=False, allow_subnormal=False
-)
+).filter(lambda v: v == 0.0 or abs(v) > 1e-200)
 
 
 def _close(a: float, b: float, rtol: float) -> bool:
