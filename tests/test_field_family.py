@@ -241,3 +241,34 @@ def test_field_modules_convert_units_only_through_hovertop_units(path: Path) -> 
         and not (isinstance(node.value, ast.Name) and node.value.id == "self")
     ]
     assert offending == []
+
+
+#: what a Scales carries: R, B0, mu, g and the units built from them (omega0, m0)
+_SCALES_ATTRIBUTES = {"length_m", "field_T", "omega0", "mass_kg", "moment_Am2", "gravity_m_s2"}
+
+
+def _is_scales(node: ast.expr) -> bool:
+    """The names hovertop gives a Scales: ``s``, ``scales``, ``x.scales``, ``x_scales``."""
+    name = node.id if isinstance(node, ast.Name) else getattr(node, "attr", "")
+    return name == "s" or name.endswith("scales")
+
+
+@pytest.mark.parametrize(
+    "path",
+    [p for p in sorted(_SRC.rglob("*.py")) if p.name != "units.py"],
+    ids=lambda p: str(p.relative_to(_SRC)),
+)
+def test_only_units_converts_with_the_scales_of_a_problem(path: Path) -> None:
+    """Outside :mod:`hovertop.units` nothing reads R, B0, mu, g, omega0 or m0 off a Scales to
+    multiply or divide by it (``s.length_m * x``, ``w0 = s.omega0``): every conversion is
+    ``to_si`` / ``from_si`` / ``factor`` of a :class:`~hovertop.units.Quantity`. The SI sizes of
+    a top or a magnet (``top.mass_kg``, ``plate.length_m``) are not units and stay allowed."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    offending = [
+        f"{path.name}:{node.lineno}: {ast.unparse(node)}"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Attribute)
+        and node.attr in _SCALES_ATTRIBUTES
+        and _is_scales(node.value)
+    ]
+    assert offending == []

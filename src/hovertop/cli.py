@@ -546,7 +546,7 @@ def _print_intrinsic_loop(doc: dict[str, Any]) -> None:
 
 def _window_si(args: argparse.Namespace) -> int:
     from hovertop.si import LocalFieldTop, local_field_report
-    from hovertop.units import rad_per_s_to_rpm, rpm_to_rad_per_s
+    from hovertop.units import Quantity, rad_per_s_to_rpm, rpm_to_rad_per_s
 
     # The flags' ranges are checked by argparse; the signs of the field's derivatives here,
     # under the flags' own names and with the values typed.
@@ -607,7 +607,7 @@ def _window_si(args: argparse.Namespace) -> int:
         }
         if report.spin_rad_s is not None:  # issue 8: damped real parts, 1/s, positive = growing
             top, field = problem.dimensionless()
-            w0 = problem.scales.omega0
+            w0 = problem.scales.factor(Quantity.FREQUENCY)
             doc["mode_growth_rates_per_s"] = _growth_rates(
                 top, field, report.spin_rad_s / w0, args, w0
             )
@@ -636,7 +636,7 @@ def _window_si(args: argparse.Namespace) -> int:
             print(f"    {f:+.5g} Hz  {label}")
         if args.drag_translational or args.drag_tilt:
             top, field = problem.dimensionless()
-            w0 = problem.scales.omega0
+            w0 = problem.scales.factor(Quantity.FREQUENCY)
             rates = _growth_rates(top, field, report.spin_rad_s / w0, args, w0)
             print("  with drag: Re lambda per mode (1/s, positive = growing):")
             for label, rate in zip(report.mode_labels, rates, strict=True):
@@ -654,6 +654,7 @@ def _intrinsic_si(args: argparse.Namespace, problem: Any) -> dict[str, Any]:
         intrinsic_angular_momentum,
         spin_windows_with_intrinsic,
     )
+    from hovertop.units import Quantity
 
     gamma = args.gyromagnetic_ratio
     if gamma is None:
@@ -662,7 +663,7 @@ def _intrinsic_si(args: argparse.Namespace, problem: Any) -> dict[str, Any]:
     scales = problem.scales
     top, field = problem.dimensionless()
     result = spin_windows_with_intrinsic(top, field, s_si / angular_momentum_unit(scales))
-    w0 = scales.omega0
+    w0 = scales.factor(Quantity.FREQUENCY)
 
     def pairs(windows: Any) -> list[list[float | None]]:
         return [[w.lower * w0, _finite_or_none(w.upper * w0)] for w in windows]
@@ -1910,7 +1911,7 @@ def _cmd_capture(args: argparse.Namespace) -> int:
         to_spin = rad_per_s_to_rpm(s.to_si(Quantity.FREQUENCY, 1.0))
         what = f"design {args.file}, with its air ({design.air.name})"
         damping = air_damping(design.air, design.top, s)  # friction on the flights
-        gentle_speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)
+        gentle_speed = s.from_si(Quantity.SPEED, GENTLE_LAUNCH_M_S)
         react = s.from_si(Quantity.TIME, REACTION_TIME_S)
     # offsets scale with the trap (h* = 0.5 R for the paper's loop), speeds with its root
     k = trap_scale(flight_source or source) / 0.5

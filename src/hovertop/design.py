@@ -855,7 +855,8 @@ def dimensionless_top(top: TopSI, s: Scales) -> Top:
         mass=s.from_si(Quantity.MASS, top.mass_kg),
         I1=s.from_si(Quantity.INERTIA, top.I1_kgm2),
         I3=s.from_si(Quantity.INERTIA, top.I3_kgm2),
-        moment=top.moment_Am2 / s.moment_Am2,  # 1 unless the top differs from the design's
+        # 1 unless the top differs from the design's
+        moment=s.from_si(Quantity.MOMENT, top.moment_Am2),
     )
 
 
@@ -920,6 +921,10 @@ def hover_analysis(
     source = compiled_source(base.in_paper_units(s))
     t = dimensionless_top(top, s)
     span = None  # the source's own heights (a measured profile) or the default range
+
+    def mm(height: float) -> float:  # a height in R, in millimetres (for the messages)
+        return s.to_si(Quantity.LENGTH, height) * 1e3
+
     try:
         eq = equilibrium_heights(source, t.mass, t.moment, span)
     except NoEquilibriumError:
@@ -929,12 +934,12 @@ def hover_analysis(
         lift_kg = s.to_si(Quantity.MASS, best.lift)
         excess_g = (top.mass_kg - lift_kg) * 1e3
         if lift_kg >= top.mass_kg:  # the balance lies outside the searched heights
-            lo, hi = (x * s.length_m * 1e3 for x in heights_of(source, span))
+            lo, hi = (mm(x) for x in heights_of(source, span))
             raise NoEquilibriumError(
                 f"no height between {lo:.4g} and {hi:.4g} mm above the base balances the top "
                 f"({top.mass_kg * 1e3:.4g} g), although the lift reaches {lift_kg * 1e3:.4g} g "
-                f"at {best.height * s.length_m * 1e3:.4g} mm: check the base's dimensions "
-                f"(its size sets the searched heights, {s.length_m * 1e3:.4g} mm here)."
+                f"at {mm(best.height):.4g} mm: check the base's dimensions "
+                f"(its size sets the searched heights, {mm(1.0):.4g} mm here)."
             ) from None
         if not lift_kg > 1e-9 * top.mass_kg:  # the sources cancel (or push the wrong way)
             raise NoEquilibriumError(
@@ -952,7 +957,7 @@ def hover_analysis(
         )
         raise NoEquilibriumError(
             f"the top ({top.mass_kg * 1e3:.4g} g) is too heavy for this base: the largest lift "
-            f"holds {lift_kg * 1e3:.4g} g, at {best.height * s.length_m * 1e3:.4g} mm above the "
+            f"holds {lift_kg * 1e3:.4g} g, at {mm(best.height):.4g} mm above the "
             f"base. Remove {excess_g + 0.01 * lift_kg * 1e3:.3g} g, or {raise_by} (stronger or "
             f"larger magnets).{finite_note}"
         ) from None
@@ -968,12 +973,12 @@ def hover_analysis(
             if 0 < lift_kg < top.mass_kg:
                 remedy = (
                     f"remove at least {(top.mass_kg - lift_kg) * 1e3:.3g} g so that it floats "
-                    f"above {h_min * s.length_m * 1e3:.4g} mm, where the field holds it "
+                    f"above {mm(h_min):.4g} mm, where the field holds it "
                     "vertically"
                 )
             else:
                 remedy = (
-                    f"vertical stability starts at {h_min * s.length_m * 1e3:.4g} mm, where the "
+                    f"vertical stability starts at {mm(h_min):.4g} mm, where the "
                     f"lift holds {lift_kg * 1e3:.4g} g against the top's "
                     f"{top.mass_kg * 1e3:.4g} g, but the lift does not pass through the "
                     "top's weight above that height (the field reverses on the axis): change "
@@ -983,7 +988,7 @@ def hover_analysis(
             remedy = "no height above this base is vertically stable: change the base"
         raise NoEquilibriumError(
             "the top only balances at "
-            + ", ".join(f"{h * s.length_m * 1e3:.4g} mm" for h in eq.heights)
+            + ", ".join(f"{mm(h):.4g} mm" for h in eq.heights)
             + f" above the base, where d2|B|/dz2 < 0 (vertically unstable, Eq. 11): {remedy}."
         )
     # several stable heights can exist (a ring's field reverses over its hole): take the
@@ -999,7 +1004,7 @@ def hover_analysis(
             break
     if field_here is None:
         field_here = source.axial_field(h)
-    w0 = s.omega0
+    w0 = s.factor(Quantity.FREQUENCY)
     vertical, lateral = adiabatic_frequencies(t, field_here) if modes else (math.nan, math.nan)
     middle = None
     modes_Hz: list[tuple[float, str]] = []
@@ -1017,7 +1022,7 @@ def hover_analysis(
         "source": source,
         "top": t,
         "height": h,
-        "heights_m": [x * s.length_m for x in eq.heights],
+        "heights_m": [s.to_si(Quantity.LENGTH, x) for x in eq.heights],
         "stable_flags": list(eq.vertically_stable),
         "windows_rad_s": [(w.lower * w0, w.upper * w0) for w in windows],
         "vertical_Hz": vertical * w0 / (2 * math.pi),
@@ -1064,7 +1069,7 @@ def _top_magnet(mag: dict[str, float], s: Scales, t: Top) -> Any:
     """The top's magnet (``Design.top_magnet``, SI) as a FiniteMagnet in the paper's units."""
     from hovertop import finite_magnet as fm
 
-    L = s.length_m
+    L = s.factor(Quantity.LENGTH)
     return fm.FiniteMagnet(
         outer_radius=mag["outer_radius_m"] / L,
         inner_radius=mag["inner_radius_m"] / L,
@@ -1087,7 +1092,7 @@ def _finite_lift_note(design: Design, source: Any, s: Scales, t: Top, height: fl
         return ""
     from hovertop import finite_magnet as fm
 
-    L = s.length_m
+    L = s.factor(Quantity.LENGTH)
     magnet = _top_magnet(mag, s, t)
     try:
         upright = fm.upright(source, height)
@@ -1158,7 +1163,7 @@ def finite_size_report(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
     from hovertop import finite_magnet as fm
 
     s: Scales = hover["scales"]
-    L, w0 = s.length_m, s.omega0
+    L, w0 = s.factor(Quantity.LENGTH), s.factor(Quantity.FREQUENCY)
     to_g = grams_per_m0(s)
     t: Top = hover["top"]
     h_pd = float(hover["height"])
@@ -1497,7 +1502,9 @@ def _temperature(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
         out["error"] = f"the hover is lost within {_RATE_STEP_K:g} K: {exc}"
         return out
     span = 2.0 * _RATE_STEP_K
-    out["hover_height_mm_per_K"] = (warm["height"] - cool["height"]) * s.length_m * 1e3 / span
+    out["hover_height_mm_per_K"] = (
+        s.to_si(Quantity.LENGTH, warm["height"] - cool["height"]) * 1e3 / span
+    )
     out["spin_window_rpm_per_K"] = [
         [rad_per_s_to_rpm((lw - lc) / span), rad_per_s_to_rpm((hw - hc) / span)]
         for (lw, hw), (lc, hc) in zip(warm["windows_rad_s"], cool["windows_rad_s"], strict=False)
@@ -1638,7 +1645,7 @@ def _friction_growth(
     from hovertop.linearize import full_equilibrium, linear_modes, mode_growth_rates
 
     s: Scales = hover["scales"]
-    w0 = s.omega0
+    w0 = s.factor(Quantity.FREQUENCY)
     drag = Damping(translational=damping.translational, tilt=damping.tilt)
     system = System(hover["source"], hover["top"], damping=drag)
     eq = full_equilibrium(system, [0.0, 0.0, float(hover["height"])])
@@ -1791,14 +1798,14 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     say("hover height, windows and frequencies")
     hover = hover_analysis(design, design.base, top)
     s: Scales = hover["scales"]
-    w0 = s.omega0
+    w0 = s.factor(Quantity.FREQUENCY)
     to_g = grams_per_m0(s)
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
         "top": top.name,
         "top_mass_g": top.mass_kg * 1e3,
-        "hover_height_m": hover["height"] * s.length_m,
+        "hover_height_m": s.to_si(Quantity.LENGTH, hover["height"]),
         "hover_heights_m": hover["heights_m"],
         "vertically_stable": hover["stable_flags"],
         "spin_window_rad_s": [[lo, hi] for lo, hi in hover["windows_rad_s"]],
@@ -1915,7 +1922,7 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
             "spin_window_rpm": [
                 [rad_per_s_to_rpm(w.lower * w0), rad_per_s_to_rpm(w.upper * w0)] for w in full
             ],
-            "equilibrium_m": [float(v) * s.length_m for v in eq.position],
+            "equilibrium_m": [s.to_si(Quantity.LENGTH, float(v)) for v in eq.position],
             "growth_rate_per_s_at_mode_spin": linear_modes(
                 system, hover["middle_rad_s"] / w0, eq
             ).growth_rate
@@ -1969,7 +1976,7 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
 
     s: Scales = hover["scales"]
     to_g = grams_per_m0(s)
-    speed = GENTLE_LAUNCH_M_S / (s.length_m * s.omega0)  # in sqrt(g R)
+    speed = s.from_si(Quantity.SPEED, GENTLE_LAUNCH_M_S)  # in sqrt(g R)
     react = s.from_si(Quantity.TIME, REACTION_TIME_S)
     info: dict[str, Any] = {
         "plate_speed_m_s": GENTLE_LAUNCH_M_S,
@@ -1985,8 +1992,8 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
         return {"launch_mass_window_g": None, "launch": info}
     info.update(
         mass_tolerance_percent=window.tolerance_percent,
-        h_min_m=window.h_min * s.length_m,
-        h_max_m=window.h_max * s.length_m,
+        h_min_m=s.to_si(Quantity.LENGTH, window.h_min),
+        h_max_m=s.to_si(Quantity.LENGTH, window.h_max),
     )
     energy_mJ = s.to_si(Quantity.ENERGY, 1.0) * 1e3
     try:  # this top, at its own mass
@@ -1995,7 +2002,7 @@ def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -
         info.update(captured=False, captured_reason=_plain(str(exc)))
     else:
         info.update(
-            release_height_m=crit.release_height * s.length_m,
+            release_height_m=s.to_si(Quantity.LENGTH, crit.release_height),
             escape_barrier_mJ=crit.barrier * energy_mJ,
             carried_energy_mJ=crit.carried_energy * energy_mJ,
             captured=crit.captured,
@@ -2052,9 +2059,9 @@ def launch_inputs(design: Design) -> LaunchInputs:
         loops = CoaxialLoops(
             tuple(
                 CoaxialLoop(
-                    radius=m.radius_m / s.length_m,
-                    z0=m.z_m / s.length_m,
-                    center_field=m.center_field_T / s.field_T,
+                    radius=s.from_si(Quantity.LENGTH, m.radius_m),
+                    z0=s.from_si(Quantity.LENGTH, m.z_m),
+                    center_field=s.from_si(Quantity.FIELD, m.center_field_T),
                 )
                 for m in members
             )
@@ -2069,7 +2076,14 @@ def launch_inputs(design: Design) -> LaunchInputs:
         mass_window=mass_window_near(
             hover["source"], FixedInertia(hover["top"]), hover["top"].mass
         ),
-        spin_window=(windows[0][0] / s.omega0, windows[0][1] / s.omega0) if windows else None,
+        spin_window=(
+            (
+                s.from_si(Quantity.FREQUENCY, windows[0][0]),
+                s.from_si(Quantity.FREQUENCY, windows[0][1]),
+            )
+            if windows
+            else None
+        ),
     )
 
 
@@ -2111,9 +2125,9 @@ def region_si(report: DesignReport, n: int = 600) -> dict[str, np.ndarray]:
             break
     heights = np.linspace(lo, hi, n)
     reg = stability_region(source, shape, heights)
-    rpm = rad_per_s_to_rpm(s.omega0)
+    rpm = rad_per_s_to_rpm(s.factor(Quantity.FREQUENCY))
     return {
-        "height_mm": heights * s.length_m * 1e3,
+        "height_mm": s.to_si(Quantity.LENGTH, heights) * 1e3,
         "mass_g": reg.masses * grams_per_m0(s),
         "windows_rpm": reg.windows * rpm,
         "min1_rpm": reg.branches.min1 * rpm,
@@ -2136,10 +2150,10 @@ def mode_curves_si(report: DesignReport) -> dict[str, np.ndarray] | None:
     )
     spin = spin_of_frequency(c, omega)
     return {
-        "spin_rpm": spin * rad_per_s_to_rpm(s.omega0),
-        "frequency_Hz": omega * s.omega0 / (2 * math.pi),
+        "spin_rpm": spin * rad_per_s_to_rpm(s.factor(Quantity.FREQUENCY)),
+        "frequency_Hz": s.to_si(Quantity.FREQUENCY, omega) / (2 * math.pi),
         "windows_rpm": np.array(report.doc["spin_window_rpm"], dtype=float).reshape(-1, 2),
-        "height_mm": np.array(hover["height"] * s.length_m * 1e3),
+        "height_mm": np.array(s.to_si(Quantity.LENGTH, hover["height"]) * 1e3),
     }
 
 

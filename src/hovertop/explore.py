@@ -353,7 +353,7 @@ class DesignView:
     def modes_at(self, spin_rpm: float) -> tuple[list[complex], tuple[str, ...], bool]:
         """Mode frequencies (Hz, complex) and labels at ``spin_rpm`` (rpm), and stability."""
         s: Scales = self.hover["scales"]
-        w0 = s.omega0
+        w0 = s.factor(Quantity.FREQUENCY)
         spin = spin_rpm / rad_per_s_to_rpm(w0)
         m = mode_frequencies(
             self.hover["top"], self.hover["source"].axial_field(self.hover["height"]), spin
@@ -430,7 +430,7 @@ def _quick_hover(design: Design) -> dict[str, Any]:
         if spin_windows(t, source.axial_field(float(candidate))):
             h = float(candidate)
             break
-    w0 = s.omega0
+    w0 = s.factor(Quantity.FREQUENCY)
     windows = spin_windows(t, source.axial_field(h))
     return {
         "scales": s,
@@ -459,10 +459,10 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
     shape = FixedInertia(t)
     heights = _trap_heights(source, shape, h0)
     reg = stability_region(source, shape, heights)
-    rpm = rad_per_s_to_rpm(s.omega0)
+    rpm = rad_per_s_to_rpm(s.factor(Quantity.FREQUENCY))
     to_g = s.to_si(Quantity.MASS, 1.0) * 1e3
     region = {
-        "height_mm": heights * s.length_m * 1e3,
+        "height_mm": s.to_si(Quantity.LENGTH, heights) * 1e3,
         "mass_g": reg.masses * to_g,
         "windows_rpm": reg.windows * rpm,
         "min1_rpm": reg.branches.min1 * rpm,
@@ -472,7 +472,7 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
     grid = _grid_mass_window(reg.masses, reg.windows)
     curve = spin_of_frequency(secular_coefficients(t, source.axial_field(h0)), _OMEGA_GRID)
     return DesignView(
-        hover_height_mm=h0 * s.length_m * 1e3,
+        hover_height_mm=s.to_si(Quantity.LENGTH, h0) * 1e3,
         spin_windows_rpm=tuple(
             (rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)) for lo, hi in hover["windows_rad_s"]
         ),
@@ -480,8 +480,8 @@ def design_view(design: Design, knobs: DesignKnobs | None = None) -> DesignView:
         grid_mass_window_g=None if grid is None else (grid[0] * to_g, grid[1] * to_g),
         region=region,
         curve_rpm=curve * rpm,
-        curve_Hz=_OMEGA_GRID * s.omega0 / (2 * math.pi),
-        frequency_scale_Hz=s.omega0 / (2 * math.pi),
+        curve_Hz=s.to_si(Quantity.FREQUENCY, _OMEGA_GRID) / (2 * math.pi),
+        frequency_scale_Hz=s.factor(Quantity.FREQUENCY) / (2 * math.pi),
         hover=hover,
         seconds=time.perf_counter() - start,
     )
@@ -1251,25 +1251,29 @@ class _Session:
         def fly_work(spin_rpm: float, tilt: float, view: DesignView) -> tuple[str, str]:
             hover = view.hover
             s: Scales = hover["scales"]
-            spin = spin_rpm / rad_per_s_to_rpm(s.omega0)
+            spin = spin_rpm / rad_per_s_to_rpm(s.factor(Quantity.FREQUENCY))
             traj, ring, note = fly(hover["source"], hover["top"], hover["height"], spin, tilt)
-            top_r = (design.top_magnet or {}).get("outer_radius_m", 0.1 * s.length_m) / s.length_m
+            top_r = s.from_si(
+                Quantity.LENGTH,
+                (design.top_magnet or {}).get("outer_radius_m", s.to_si(Quantity.LENGTH, 0.1)),
+            )
             name = self.write_flight(
                 traj,
                 {
-                    "top_radius": top_r * s.length_m * 1e3,
-                    "base_rings": ((ring * s.length_m * 1e3, 0.0),),
+                    "top_radius": s.to_si(Quantity.LENGTH, top_r) * 1e3,
+                    "base_rings": ((s.to_si(Quantity.LENGTH, ring) * 1e3, 0.0),),
                     "title": f"{design.name}: {spin_rpm:.0f} rpm, base tilt {tilt:g} deg"
                     f"{note}: {traj.status}",
                     "length_unit": "mm",
                     "time_unit": "s",
-                    "length_scale": s.length_m * 1e3,
-                    "time_scale": 1.0 / s.omega0,
+                    "length_scale": s.factor(Quantity.LENGTH) * 1e3,
+                    "time_scale": s.factor(Quantity.TIME),
                 },
                 "design",
             )
             return name, (
-                f"flight {traj.status} after {traj.t_survived / s.omega0:.3g} s{note}; "
+                f"flight {traj.status} after "
+                f"{s.to_si(Quantity.TIME, traj.t_survived):.3g} s{note}; "
                 f"offsets and tilt drawn ×{FLIGHT_MAGNIFY:g}"
             )
 

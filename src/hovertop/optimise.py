@@ -466,13 +466,15 @@ def _apply_mass_rule(doc: dict[str, Any], task: TrialTask) -> tuple[Any, Any]:
     from hovertop.design import grams_per_m0, mass_window_near
     from hovertop.equilibrium import equilibrium_mass
     from hovertop.region import FixedInertia
+    from hovertop.units import Quantity
 
     design = _load(doc)
     if task.mass == "hover":
         h_m = task.params.get("optimise.hover_height_m", task.hover_height_m)
         assert h_m is not None
         s, source, t = _paper_top(design)
-        target = equilibrium_mass(source, h_m / s.length_m, t.moment) * grams_per_m0(s)
+        h = s.from_si(Quantity.LENGTH, h_m)
+        target = equilibrium_mass(source, h, t.moment) * grams_per_m0(s)
         if not target > 0:
             raise NoBallastError(f"the base lifts nothing at {h_m * 1e3:.4g} mm")
         _set_mass(doc, task, target, design)
@@ -498,13 +500,13 @@ def _objective_values(design: Any, objectives: Sequence[str], window: Any = None
     """Every objective of ``design`` from the on-axis theory (SI units), plus hover facts."""
     from hovertop.design import grams_per_m0, hover_analysis, mass_window_near, temperature_margin
     from hovertop.region import FixedInertia
-    from hovertop.units import rad_per_s_to_rpm
+    from hovertop.units import Quantity, rad_per_s_to_rpm
 
     hover = hover_analysis(design, design.base, design.top)
     s = hover["scales"]
     out: dict[str, Any] = {
         "top_mass_g": design.top.mass_kg * 1e3,
-        "hover_height_m": hover["height"] * s.length_m,
+        "hover_height_m": s.to_si(Quantity.LENGTH, hover["height"]),
         "spin_window_rpm": [
             [rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)] for lo, hi in hover["windows_rad_s"]
         ],
@@ -558,7 +560,7 @@ def _objective_values(design: Any, objectives: Sequence[str], window: Any = None
         closing = closing_tilt_analysis(
             hover["source"],
             hover["top"],
-            hover["middle_rad_s"] / s.omega0,
+            s.from_si(Quantity.FREQUENCY, hover["middle_rad_s"]),
             tilt_step=0.2,
             n_scan=16,
             fixed_inertia=True,
@@ -665,12 +667,12 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     from hovertop.region import FixedInertia
     from hovertop.scan import bisect_edge
     from hovertop.stability import spin_windows
-    from hovertop.units import rad_per_s_to_rpm
+    from hovertop.units import Quantity, rad_per_s_to_rpm
 
     design = _load(copy.deepcopy(doc))
     hover = hover_analysis(design, design.base, design.top)
     s, source, t = hover["scales"], hover["source"], hover["top"]
-    w0 = s.omega0
+    w0 = s.factor(Quantity.FREQUENCY)
     out: dict[str, Any] = {"model": "six-degree-of-freedom linearisation (hovertop.linearize)"}
     system = System(source, t)
     eq = full_equilibrium(system, [0.0, 0.0, hover["height"]])
@@ -681,7 +683,7 @@ def confirm_design(doc: dict[str, Any], objectives: Sequence[str]) -> dict[str, 
     out["spin_window_rpm"] = [
         [rad_per_s_to_rpm(w.lower * w0), rad_per_s_to_rpm(w.upper * w0)] for w in full
     ]
-    out["equilibrium_height_m"] = eq.height * s.length_m
+    out["equilibrium_height_m"] = s.to_si(Quantity.LENGTH, eq.height)
     if {"mass_tolerance_percent", "mass_tolerance_g"} & set(objectives):
         mw = mass_window_near(source, FixedInertia(t), t.mass)
 

@@ -51,6 +51,7 @@ from hovertop.presets import LEVITRON_TOP_SIMON, TopSI
 from hovertop.scan import refine_root
 from hovertop.si import LocalFieldTop
 from hovertop.stability import spin_windows
+from hovertop.units import Quantity
 
 __all__ = [
     "BOHR_RADIUS_M",
@@ -161,11 +162,11 @@ def _one(lam: float, top: TopSI, field: tuple[float, float, float], gamma: float
     s_si = intrinsic_angular_momentum(problem.moment_Am2, gamma)
     unit_L = angular_momentum_unit(scales)
     result = spin_windows_with_intrinsic(top_d, field_d, s_si / unit_L)
-    w0 = scales.omega0
+    w0 = scales.factor(Quantity.FREQUENCY)
     base = spin_windows(top_d, field_d)
     return ScaledWindows(
         lam=lam,
-        length_m=scales.length_m,
+        length_m=scales.factor(Quantity.LENGTH),
         positive_rad_s=tuple((w.lower * w0, w.upper * w0) for w in result.positive),
         negative_rad_s=tuple((w.lower * w0, w.upper * w0) for w in result.negative),
         spin_window_s0_rad_s=tuple((w.lower * w0, w.upper * w0) for w in base),

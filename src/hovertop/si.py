@@ -219,7 +219,7 @@ def local_field_report(problem: LocalFieldTop, spin_rad_s: float | None = None) 
         )
     top, field = problem.dimensionless()
     scales = problem.scales
-    w0 = scales.omega0
+    w0 = scales.factor(Quantity.FREQUENCY)
     windows = spin_windows(top, field)
     rad = _window_pairs(windows, w0)
     rpm = tuple((rad_per_s_to_rpm(lo), rad_per_s_to_rpm(hi)) for lo, hi in rad)

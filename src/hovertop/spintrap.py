@@ -363,7 +363,7 @@ def loop_trap(
     B = abs(ax.H) * B0
     dB = abs(ax.dH) * B0 / R
     omega_L = atom.larmor_rad_s(B)
-    w0 = scales.omega0
+    w0 = scales.factor(Quantity.FREQUENCY)
     vertical, lateral = vert * w0, lat * w0
     # crossing the axis at speed v: d theta/dt = v |B_z'| / (2 |B|), p = exp(-v0 / v)
     v0 = 0.5 * math.pi * omega_L * 2.0 * B / dB

@@ -55,6 +55,8 @@ class Quantity(Enum):
     TORQUE = "N m"
     ANGULAR_MOMENTUM = "kg m^2/s"
     RATE = "1/s"
+    #: a velocity: one paper unit is R omega0 = sqrt(g R) (length R per time unit sqrt(R/g)).
+    SPEED = "m/s"
     #: mu0 m of a field source's dipole moment m (a base, not the top): one paper unit is
     #: B0 R^3 (the paper's dipole field is m (3 cos^2 - 1) / (4 pi r^3) in H0 = B0).
     SOURCE_DIPOLE = "T m^3"
@@ -116,6 +118,7 @@ class Scales:
             Quantity.TORQUE: m0 * self.gravity_m_s2 * R,
             Quantity.ANGULAR_MOMENTUM: m0 * R * R * w0,
             Quantity.RATE: w0,
+            Quantity.SPEED: R * w0,
             Quantity.SOURCE_DIPOLE: B0 * R**3,
         }
         return table[kind]
