@@ -114,6 +114,7 @@ def test_every_quantity_has_its_si_unit() -> None:
         "TORQUE": "N m",
         "ANGULAR_MOMENTUM": "kg m^2/s",
         "RATE": "1/s",
+        "SPEED": "m/s",
         "SOURCE_DIPOLE": "T m^3",
     }
     assert {q.name: q.value for q in Quantity} == expected
@@ -151,6 +152,7 @@ def test_exact_unit_system_by_hand() -> None:
         Quantity.TORQUE: 0.1,  # m0 g R
         Quantity.ANGULAR_MOMENTUM: 1e-2,  # m0 R^2 omega0
         Quantity.RATE: 10.0,  # omega0
+        Quantity.SPEED: 1.0,  # R omega0 = sqrt(g R) = sqrt(10 * 0.1)
         Quantity.SOURCE_DIPOLE: 5e-5,  # B0 R^3 (mu0 m of a base's dipole)
     }
     for kind, value in by_hand.items():
@@ -195,6 +197,8 @@ def test_factors_obey_dimensional_analysis(scales: Scales) -> None:
     L, T, M = f(Quantity.LENGTH), f(Quantity.TIME), f(Quantity.MASS)
     identities = [
         (f(Quantity.FREQUENCY), 1.0 / T),
+        (f(Quantity.SPEED), L / T),
+        (f(Quantity.SPEED), math.sqrt(scales.gravity_m_s2 * L)),  # the free-fall speed sqrt(g R)
         (f(Quantity.INERTIA), M * L * L),
         (f(Quantity.FORCE), M * L / (T * T)),
         (f(Quantity.ENERGY), f(Quantity.FORCE) * L),
