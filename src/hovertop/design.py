@@ -1417,7 +1417,8 @@ def _hover_at(
     design: Design, kelvin: float, *, modes: bool = True, explain: bool = True
 ) -> dict[str, Any]:
     """The hover ``kelvin`` K warmer (negative: cooler), each magnetisation scaled by its
-    temperature factor 1 + coefficient x kelvin (``modes``, ``explain``: as :func:`_hover`)."""
+    temperature factor 1 + coefficient x kelvin (``modes``, ``explain``: as
+    :func:`hover_analysis`)."""
     from dataclasses import replace
 
     factor_b = 1.0 + design.base_coefficient_per_K * kelvin
@@ -2155,18 +2156,3 @@ def mode_curves_si(report: DesignReport) -> dict[str, np.ndarray] | None:
         "windows_rpm": np.array(report.doc["spin_window_rpm"], dtype=float).reshape(-1, 2),
         "height_mm": np.array(s.to_si(Quantity.LENGTH, hover["height"]) * 1e3),
     }
-
-
-# The old private names, kept while branches written against them (design's speed and the
-# studies' work edit these functions) merge; new code uses the public names.
-_design = design_from_table
-_scales = design_scales
-_dimensionless_top = dimensionless_top
-_grams_per_m0 = grams_per_m0
-_hover = hover_analysis
-_scaled_base = scaled_base
-_finite_size = finite_size_report
-_mass_window_near = mass_window_near
-_ballast_advice = ballast_advice
-_temperature_margin = temperature_margin
-_below_trap_masked = below_trap_masked
