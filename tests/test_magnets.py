@@ -1010,3 +1010,18 @@ def test_numdiff_derivatives_of_a_known_function() -> None:
     x = np.linspace(0.1, 2.0, 7)
     np.testing.assert_allclose(_numdiff.derivative(np.sin, x, 1, 1e-2), np.cos(x), rtol=1e-12)
     np.testing.assert_allclose(_numdiff.derivative(np.sin, x, 2, 1e-2), -np.sin(x), rtol=1e-9)
+
+
+def test_to_magpylib_without_magpylib_names_the_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    """magpylib is a test extra, not a dependency: with it missing, to_magpylib says how to
+    install it in one line (a HovertopError, which the CLI prints), not a bare
+    ModuleNotFoundError."""
+    import sys
+
+    from hovertop.errors import HovertopError
+    from hovertop.fields.magnets import CylinderMagnet
+
+    monkeypatch.setitem(sys.modules, "magpylib", None)  # import magpylib now raises
+    magnet = CylinderMagnet(radius_m=0.01, thickness_m=0.005, polarization_T=-1.0)
+    with pytest.raises(HovertopError, match="pip install magpylib"):
+        magnet.to_magpylib()

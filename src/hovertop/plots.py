@@ -1,4 +1,5 @@
-"""Matplotlib figures of the paper (Figs. 2-5). The only module that imports matplotlib.
+"""Matplotlib figures of the paper (Figs. 2-5). With animation.py, the only module that imports
+matplotlib.
 
 Every function takes computed data, an optional ``ax``, and returns the Axes; none calls
 ``plt.show()`` or changes global rcParams. Axes carry units: spins and mode frequencies in

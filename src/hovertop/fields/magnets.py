@@ -54,7 +54,7 @@ from hovertop._validation import (
     require_positive,
     require_real,
 )
-from hovertop.errors import InvalidParameterError
+from hovertop.errors import HovertopError, InvalidParameterError
 from hovertop.fields import _numdiff
 from hovertop.fields.base import (
     AxialKernelMethods,
@@ -111,7 +111,13 @@ _CEL_MAX_ITER = 60
 
 def _magpylib() -> ModuleType:
     """magpylib, imported on first use (it is needed only by ``to_magpylib``)."""
-    return importlib.import_module("magpylib")
+    try:
+        return importlib.import_module("magpylib")
+    except ModuleNotFoundError as exc:
+        raise HovertopError(
+            "to_magpylib needs magpylib, which hovertop does not install by itself: "
+            "pip install magpylib (or pip install '.[test]')."
+        ) from exc
 
 
 def _require_count(name: str, value: Any) -> int:
