@@ -4,7 +4,15 @@ Each command is started with ``python -m hovertop ...`` in a subprocess, in a te
 folder (so the figures it writes do not land in the checkout), and its wall time is measured
 from start to exit; the median of ``--repeats`` runs is reported. Numba's on-disk cache is
 whatever the environment has: run once beforehand (or look at the first of the runs) to see
-the compile time of a cold cache.
+the compile time of a cold cache, or keep ``--warmup 1`` (the default): one untimed run of
+each command first, so that a kernel changed since the last run is compiled before timing.
+
+Bytecode: ``pip install`` byte-compiles the package, so a user's commands read ``.pyc`` files;
+a source checkout in an environment with ``PYTHONDONTWRITEBYTECODE=1`` (as on the project's
+machine) never gets them and recompiles hovertop's sources in every process (0.3-0.8 s per
+command here). The benchmark therefore byte-compiles ``src/hovertop`` first
+(``compileall``, into the git-ignored ``__pycache__``) unless ``--no-bytecode`` is given;
+``bytecode_compiled`` in the JSON says which.
 
 Commands (``--quick``: one run each of the first two):
 
@@ -31,6 +39,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"  # one core: set before numpy (and its BLAS) is first imported
 
 import argparse  # noqa: E402
+import compileall  # noqa: E402
 import json  # noqa: E402
 import statistics  # noqa: E402
 import subprocess  # noqa: E402
@@ -60,14 +69,25 @@ def commands(quick: bool) -> list[list[str]]:
     return base + designs
 
 
-def time_command(argv: list[str], repeats: int) -> dict[str, Any]:
-    """Median wall time (s) of ``python -m hovertop argv`` over ``repeats`` fresh processes."""
+def time_command(argv: list[str], repeats: int, warmup: int = 0) -> dict[str, Any]:
+    """Median wall time (s) of ``python -m hovertop argv`` over ``repeats`` fresh processes,
+    after ``warmup`` untimed runs."""
     times: list[float] = []
     cpu: list[float] = []
     codes: list[int] = []
     env = dict(os.environ)
     src = str(ROOT / "src")
     env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    for _ in range(warmup):
+        with tempfile.TemporaryDirectory() as tmp:
+            subprocess.run(
+                [sys.executable, "-m", "hovertop", *argv],
+                cwd=tmp,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                check=False,
+            )
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as tmp:
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -102,6 +122,17 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         default=3,
         help="runs of each command; the median is reported (default 3)",
     )
+    parser.add_argument(
+        "--warmup",
+        type=_common.nonnegative_int,
+        default=1,
+        help="untimed runs of each command first (numba compiles changed kernels; default 1)",
+    )
+    parser.add_argument(
+        "--no-bytecode",
+        action="store_true",
+        help="do not byte-compile src/hovertop first (time the source as it is)",
+    )
     parser.add_argument("--quick", action="store_true", help="smoke run: one run of one command")
     parser.add_argument("--json", action="store_true", help="print only a JSON object")
     return parser.parse_args(argv)
@@ -109,11 +140,17 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     repeats = 1 if args.quick else args.repeats
+    warmup = 0 if args.quick else args.warmup
+    bytecode = not args.no_bytecode
+    if bytecode:  # as pip install leaves the package (see the module notes)
+        compileall.compile_dir(str(ROOT / "src" / "hovertop"), quiet=1)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    rows = [time_command(c, repeats) for c in commands(args.quick)]
+    rows = [time_command(c, repeats, warmup) for c in commands(args.quick)]
     return {
         "commands": rows,
         "repeats": repeats,
+        "warmup": warmup,
+        "bytecode_compiled": bytecode,
         "load_average": load,
         "all_succeeded": all(code == 0 for r in rows for code in r["exit_codes"]),
         "versions": _common.machine_info(),
