@@ -258,9 +258,10 @@ def first_window_rpm(
     """The first spin window (rpm) of ``top`` at many on-axis fields at once (vectorised).
 
     Row i is ``local_field_report(LocalFieldTop.from_top(top, B[i], dB[i], d2B[i]))``'s
-    ``windows_rpm[0]``, computed with the same unit conversion per field (R = |B/B'|,
-    B0 = m g R / mu) and one call of the window kernel for all of them instead of one
-    report each (a Monte Carlo over a profile fit's covariance).
+    ``windows_rpm[0]`` (to rounding), from one call of the window kernel for all of them
+    instead of one report each (a Monte Carlo over a profile fit's covariance). Every row is
+    converted with one :class:`~hovertop.units.Scales`, that of the first row
+    :class:`LocalFieldTop` accepts.
 
     Parameters
     ----------
@@ -280,33 +281,35 @@ def first_window_rpm(
         np.asarray(v, dtype=np.float64).ravel()
         for v in (field_T, gradient_T_per_m, curvature_T_per_m2)
     )
-    mu, g = top.moment_Am2, STANDARD_GRAVITY
     sign = np.copysign(1.0, B)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+    with np.errstate(invalid="ignore"):
         ok = (
             np.isfinite(B)
             & np.isfinite(dB)
             & np.isfinite(d2B)
             & (B != 0.0)
-            & (-sign * dB * mu > 0.0)
+            & (-sign * dB * top.moment_Am2 > 0.0)
             & (sign * d2B > 0.0)
         )
-        # the operations of LocalFieldTop.scales / dimensionless and Scales.factor, in order
-        R = np.where(ok, np.abs(B / dB), 1.0)
-        B0 = top.mass_kg * g * R / mu
-        m0 = mu * B0 / (g * R)
-        w0 = np.sqrt(g / R)
-        H, dH, d2H = B / B0, dB / (B0 / R), d2B / (B0 / (R * R))
-        flip = np.where(H > 0, -1.0, 1.0)  # the paper's sign, H < 0 (stability._paper_sign)
-        coeffs = coefficients_from_arrays(
-            top.mass_kg / m0,
-            mu / mu,
-            top.I1_kgm2 / (m0 * R * R),
-            top.I3_kgm2 / (m0 * R * R),
-            flip * H,
-            flip * dH,
-            flip * d2H,
-        )
-        first = spin_window_kernel(coeffs).windows[:, 0, :]
-        rpm = first * w0[:, None] * 60.0 / (2.0 * math.pi)
+    if not np.any(ok):
+        return np.full((B.size, 2), np.nan)
+    # one unit system for every row (the first accepted row's, as local_field_report would
+    # build it): the windows do not depend on the choice of R and B0 (tested invariance)
+    first_ok = int(np.argmax(ok))
+    s = LocalFieldTop.from_top(top, B[first_ok], dB[first_ok], d2B[first_ok]).scales
+    H = s.from_si(Quantity.FIELD, np.where(ok, B, 1.0))
+    dH = s.from_si(Quantity.FIELD_GRADIENT, np.where(ok, dB, 1.0))
+    d2H = s.from_si(Quantity.FIELD_CURVATURE, np.where(ok, d2B, 1.0))
+    flip = np.where(H > 0, -1.0, 1.0)  # the paper's sign, H < 0 (stability._paper_sign)
+    coeffs = coefficients_from_arrays(
+        s.from_si(Quantity.MASS, top.mass_kg),
+        s.from_si(Quantity.MOMENT, top.moment_Am2),
+        s.from_si(Quantity.INERTIA, top.I1_kgm2),
+        s.from_si(Quantity.INERTIA, top.I3_kgm2),
+        flip * H,
+        flip * dH,
+        flip * d2H,
+    )
+    first = spin_window_kernel(coeffs).windows[:, 0, :]
+    rpm = rad_per_s_to_rpm(s.to_si(Quantity.FREQUENCY, first))
     return np.where(ok[:, None] & ~np.isnan(first[:, :1]), rpm, np.nan)

@@ -173,8 +173,12 @@ class Scales:
         return np.asarray(derivatives / unit[:, np.newaxis], dtype=np.float64)
 
 
-def rad_per_s_to_rpm(omega: float) -> float:
-    """Angular speed in rad/s to revolutions per minute."""
+@overload
+def rad_per_s_to_rpm(omega: float) -> float: ...
+@overload
+def rad_per_s_to_rpm(omega: FloatArray) -> FloatArray: ...
+def rad_per_s_to_rpm(omega: float | FloatArray) -> float | FloatArray:
+    """Angular speed in rad/s (a number or an array) to revolutions per minute."""
     return omega * 60.0 / (2.0 * math.pi)
 
 
