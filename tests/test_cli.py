@@ -365,6 +365,7 @@ BAD_COMMANDS = {
     "mixing_modes_height": ([*si_argv(), "--height", "0.55"], 2, ("--height", "--mass-kg")),
     "mixing_modes_radius": ([*si_argv(), "--top-radius", "0.25"], 2, ("--top-radius",)),
     "unknown_flag": ([*LOOP, "--bogus", "1"], 2, ("--bogus",)),
+    "paper_workers_zero": (["paper", "--workers", "0"], 2, ("--workers", "'0'", "[1, 64]")),
     "no_subcommand": ([], 2, ("command",)),
     "unknown_subcommand": (["fly"], 2, ("fly",)),
 }

@@ -301,3 +301,84 @@ def test_tilt_row_and_the_reason_it_differs_from_the_paper() -> None:
     spins = re.search(r"stable for spins ([\d.]+)-([\d.]+) sqrt", row.description)
     assert spins is not None
     assert float(spins.group(1)) < TILT_SPIN < float(spins.group(2))
+
+
+# --- hovertop paper's figure workers ----------------------------------------------------------
+
+#: The files of ``hovertop paper``, in the order it names them.
+FIGURE_FILES = [
+    "fig2.png",
+    "fig2.csv",
+    "fig3.png",
+    "fig3.csv",
+    "fig4.png",
+    "fig5.png",
+    "fig4_fig5.csv",
+]
+
+
+def _figure_files(tmp_path, monkeypatch, workers: int, name: str) -> tuple[list[str], dict]:
+    """reproduce() with the table skipped (the figures are what the workers do): the names of
+    the files it reports and the bytes of each CSV and the pixels of each PNG."""
+    import matplotlib.image as mpimg
+
+    from hovertop import paper
+
+    monkeypatch.setattr(paper, "paper_rows", lambda loop: [])
+    out = tmp_path / name
+    report = paper.reproduce(out, workers=workers)
+    content = {
+        p.name: (p.read_bytes() if p.suffix == ".csv" else mpimg.imread(p)) for p in report.files
+    }
+    return [p.name for p in report.files], content
+
+
+def test_figures_drawn_by_workers_are_those_drawn_here(tmp_path, monkeypatch) -> None:
+    """Drawing Figs. 2-5 in worker processes changes neither which files are written, nor
+    their order in the report, nor a byte of the data nor a pixel of the figures (exact:
+    the same computation in another process)."""
+    from hovertop import paper
+
+    if paper.default_workers() == 1:
+        pytest.skip("no fork on this platform: the figures are always drawn in the process")
+    names_here, here = _figure_files(tmp_path, monkeypatch, 1, "here")
+    names_there, there = _figure_files(tmp_path, monkeypatch, 3, "workers")
+    assert names_here == FIGURE_FILES
+    assert names_there == names_here
+    for name in names_here:
+        if name.endswith(".csv"):
+            assert there[name] == here[name], name
+        else:
+            assert np.array_equal(there[name], here[name]), name
+
+
+def test_a_worker_that_dies_loses_no_figure(tmp_path, monkeypatch) -> None:
+    """Workers that exit without a word (here every one, at once): the figures are drawn in
+    the main process instead, and all seven files are written."""
+    from hovertop import paper
+
+    if paper.default_workers() == 1:
+        pytest.skip("no fork on this platform")
+    monkeypatch.setattr(paper, "_draw", _exit_at_once)  # what the workers run
+    messages: list[str] = []
+    monkeypatch.setattr(paper, "paper_rows", lambda loop: [])
+    report = paper.reproduce(tmp_path / "figs", progress=messages.append, workers=2)
+    assert [p.name for p in report.files] == FIGURE_FILES
+    assert all(p.stat().st_size > 0 for p in report.files)
+    assert any("worker processes" in m for m in messages)
+
+
+def _exit_at_once(job, out, loop):
+    """A figure worker that dies before it draws (module level: the pool pickles it)."""
+    import os
+
+    os._exit(3)
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
+def test_workers_must_be_a_positive_integer(workers) -> None:
+    from hovertop import paper
+    from hovertop.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match=r"workers must be an integer >= 1.*got"):
+        paper.reproduce(None, workers=workers)

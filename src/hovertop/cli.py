@@ -204,7 +204,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         print(f"[hovertop paper] {message} ...", file=sys.stderr, flush=True)
 
     _out_dir(args.out)  # fail before the computation if the output folder cannot be made
-    report = reproduce(args.out, progress=progress)
+    report = reproduce(args.out, progress=progress, workers=args.workers)
     header = ("quantity", "paper", "hovertop", "unit", "rel. diff")
     lines = [
         (
@@ -2481,11 +2481,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "paper",
-        help="reproduce the paper's numbers and Figs. 2-5 (about a minute)",
+        help="reproduce the paper's numbers and Figs. 2-5 (about 5 s)",
         description=(
             "Recompute every number Gov, Shtrikman & Thomas quote (spin window, critical "
             "heights, mass window and tolerance) and regenerate Figs. 2-5 with their data. "
-            "Takes a few seconds of CPU time, about 10 s (progress on stderr)."
+            "Takes a few seconds (about 8 s of CPU time; with two or more cores the figures are "
+            "drawn in worker processes meanwhile, see --workers; progress on stderr)."
         ),
     )
     p.add_argument(
@@ -2495,6 +2496,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="folder for the figures (PNG) and their data (CSV); default %(default)s",
     )
     p.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE")
+    p.add_argument(
+        "--workers",
+        type=_integer("workers", 1, 64),
+        default=None,
+        help="processes that draw the figures while the numbers are computed (default: one "
+        "per figure, at most 3 and the usable CPUs; 1: everything in this process)",
+    )
     p.set_defaults(func=_cmd_paper)
 
     w = sub.add_parser(

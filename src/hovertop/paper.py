@@ -11,25 +11,23 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import multiprocessing
+import os
 from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hovertop._validation import FloatArray
 from hovertop.adiabatic import lateral_stability_limit
 from hovertop.equilibrium import equilibrium_mass, maximum_lift
+from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
 from hovertop.fields.loop import CurrentLoop
-from hovertop.launch import (
-    GENTLE_LAUNCH,
-    capture_criterion,
-    confirming_flights,
-    launch_mass_window,
-)
-from hovertop.linearize import closing_tilt_analysis
-from hovertop.plots import ModeCurves
 from hovertop.region import (
     CriticalHeights,
     StabilityRegion,
@@ -47,6 +45,14 @@ from hovertop.stability import (
 )
 from hovertop.top import Top
 from hovertop.units import STANDARD_GRAVITY
+
+if TYPE_CHECKING:
+    from hovertop.plots import ModeCurves
+
+# The launch and tilted-base rows (hovertop.launch, hovertop.linearize) and the figures
+# (hovertop.plots) import numba and matplotlib; they are imported where used, so that
+# :func:`reproduce` can start the figure workers before either is loaded (each worker loads
+# only matplotlib, the main process only numba).
 
 __all__ = [
     "FIG2_HEIGHT",
@@ -142,7 +148,11 @@ def _levitron_estimates(loop: CurrentLoop) -> dict[str, float]:
 def _tilt_row(loop: CurrentLoop, shape: Top) -> tuple[float | None, str]:
     """Closing tilt (deg) at TILT_SPIN and the computed reason it differs from the paper's."""
     from hovertop.dynamics import System
-    from hovertop.linearize import FullEquilibrium, numerical_spin_windows
+    from hovertop.linearize import (
+        FullEquilibrium,
+        closing_tilt_analysis,
+        numerical_spin_windows,
+    )
 
     closing = closing_tilt_analysis(loop, shape, TILT_SPIN, tilt_step=0.2, atol=1e-3)
     if closing.status != "closes" or closing.last_open is None or closing.tilt_deg is None:
@@ -190,6 +200,13 @@ PAPER_EXPERIMENTAL_TOLERANCE = 1.0
 
 def _launch_rows(loop: CurrentLoop, shape: Top, a_txt: str) -> list[PaperRow]:
     """Rows of a gentle launch (issue 9): window, release height, barrier, confirming flights."""
+    from hovertop.launch import (
+        GENTLE_LAUNCH,
+        capture_criterion,
+        confirming_flights,
+        launch_mass_window,
+    )
+
     window = launch_mass_window(loop, shape, GENTLE_LAUNCH)
     crit = capture_criterion(loop, paper_top(FIG2_HEIGHT, loop), GENTLE_LAUNCH)
     # four full flights, one on either side of each edge of the window: 0.003 R inside and
@@ -406,6 +423,8 @@ def paper_rows(loop: CurrentLoop | None = None, *, with_tilt: bool = True) -> li
 
 def mode_curves(height: float, loop: CurrentLoop | None = None, n: int = 4001) -> ModeCurves:
     """Data of Fig. 2 (one panel of Fig. 3) at ``height``: see :class:`plots.ModeCurves`."""
+    from hovertop.plots import ModeCurves
+
     loop = loop or CurrentLoop()
     top = paper_top(height, loop)
     field = loop.axial_field(height)
@@ -458,8 +477,32 @@ class PaperReport:
     files: list[Path]
 
 
+#: Most worker processes :func:`reproduce` uses: one per figure job (Fig. 2, Fig. 3, Figs. 4-5).
+MAX_WORKERS = 3
+
+
+def default_workers() -> int:
+    """Worker processes :func:`reproduce` uses by default: one per figure job
+    (:data:`MAX_WORKERS`), at most the CPUs this process may run on; 1 (no workers) where
+    processes cannot be forked."""
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(MAX_WORKERS, cpus))
+
+
+def _draw(job: int, out: Path, loop: CurrentLoop) -> list[Path]:
+    """Run figure job ``job`` (an index into :data:`_FIGURE_JOBS`); a worker's entry point."""
+    return _FIGURE_JOBS[job][1](out, loop)
+
+
 def reproduce(
-    out_dir: str | Path | None = None, progress: Callable[[str], None] | None = None
+    out_dir: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+    workers: int | None = None,
 ) -> PaperReport:
     """Compute the paper's table and, if ``out_dir`` is given, write Figs. 2-5 (PNG + CSV).
 
@@ -468,23 +511,59 @@ def reproduce(
     out_dir : path, optional
         Folder for fig2.png ... fig5.png and their data as CSV (created if missing).
     progress : callable, optional
-        Called with a short message before each step.
+        Called with a short message before each step (and as each figure is written).
+    workers : int, optional
+        Processes that draw the figures while this one computes the table: 1 draws them
+        here, after the table; the default is :func:`default_workers` (one per figure, at
+        most the usable CPUs). Workers are forked (POSIX); where forking is not available the
+        figures are drawn here. The files and numbers do not depend on it.
+
+    Notes
+    -----
+    The figures are independent of the table and of each other, and drawing them (matplotlib)
+    is about half of the work, so on two or more cores they are drawn in forked worker
+    processes (:class:`concurrent.futures.ProcessPoolExecutor`) while the numbers are
+    computed. The workers are started before numba is imported, and matplotlib is imported
+    only by them. If a worker dies, the figures it had not written are drawn here.
     """
+    if workers is None:
+        workers = default_workers()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InvalidParameterError(
+            f"workers must be an integer >= 1 (1: no worker processes); got {workers!r}"
+        )
     say = progress or (lambda _msg: None)
     loop = CurrentLoop()
-    say("computing the paper's numbers (the tilted-base row takes a few seconds)")
-    rows = paper_rows(loop)
-    files: list[Path] = []
     if out_dir is None:
-        return PaperReport(rows=rows, files=files)
+        say("computing the paper's numbers (the tilted-base row takes a few seconds)")
+        return PaperReport(rows=paper_rows(loop), files=[])
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    say("Fig. 2: mode frequencies against spin at h = 0.55 R")
-    files += write_figure2(out, loop)
-    say("Fig. 3: mode frequencies at five heights")
-    files += write_figure3(out, loop)
-    say("Figs. 4 and 5: stability region over heights and masses")
-    files += write_figures45(out, loop)
+    workers = min(workers, MAX_WORKERS)
+    done: dict[int, list[Path]] = {}
+    if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+        say(f"drawing Figs. 2-5 in {workers} worker processes while computing the numbers")
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            futures: dict[int, Future[list[Path]]] = {
+                job: pool.submit(_draw, job, out, loop) for job in _LONGEST_FIRST
+            }
+            say("computing the paper's numbers (the tilted-base row takes a few seconds)")
+            rows = paper_rows(loop)
+            for job, future in futures.items():
+                try:
+                    done[job] = future.result()
+                except BrokenProcessPool:
+                    say(f"{_FIGURE_JOBS[job][0]}: its worker process stopped; drawn here")
+                    continue
+                say(f"{_FIGURE_JOBS[job][0]}: written")
+    else:
+        say("computing the paper's numbers (the tilted-base row takes a few seconds)")
+        rows = paper_rows(loop)
+    for job, (message, write) in enumerate(_FIGURE_JOBS):
+        if job not in done:
+            say(message)
+            done[job] = write(out, loop)
+    files = [p for job in range(len(_FIGURE_JOBS)) for p in done[job]]
     return PaperReport(rows=rows, files=files)
 
 
@@ -499,12 +578,14 @@ def figure2(loop: CurrentLoop | None = None) -> tuple[object, ModeCurves]:
 
     loop = loop or CurrentLoop()
     curves = mode_curves(FIG2_HEIGHT, loop)
-    fig, axes = plots.new_figure(size=(6.4, 4.8))
+    fig, axes = plots.new_figure(size=(6.4, 4.8), layout=plots.FixedLayout(*FIG2_GRID))
     plots.plot_mode_frequencies(curves, axes[0]).legend(
         fontsize=8, loc="center right", bbox_to_anchor=(1.0, 0.67)
     )
     fig.suptitle(
-        f"Mode frequencies of the disk top a = {PAPER_TOP_RADIUS:g} R (Fig. 2)", fontsize=10
+        f"Mode frequencies of the disk top a = {PAPER_TOP_RADIUS:g} R (Fig. 2)",
+        fontsize=10,
+        y=SUPTITLE_Y,
     )
     return fig, curves
 
@@ -535,6 +616,15 @@ def write_figure2(out: Path, loop: CurrentLoop | None = None) -> list[Path]:
     return files
 
 
+#: Axes grids of the figures (plots.FixedLayout: left, right, bottom, top as fractions of the
+#: figure; wspace, hspace as fractions of the Axes), where constrained layout puts them
+#: (matplotlib 3.11): fixed, the figures are drawn without measuring every text first.
+FIG2_GRID = (0.1023, 0.9799, 0.1083, 0.9066)
+FIG3_GRID = (0.0503, 0.9901, 0.0693, 0.9402, 0.2268, 0.2574)
+FIG45_GRID = (0.0866, 0.9935, 0.0986, 0.9542)
+#: Top of the figures' titles, as a fraction of the height (above the grid's Axes titles).
+SUPTITLE_Y = 0.995
+
 #: Height of Fig. 3 whose new minimum Omega_min2 gets the close-up panel (just above h_c1).
 FIG3_ZOOM_HEIGHT = 0.6325
 
@@ -545,7 +635,9 @@ def figure3(loop: CurrentLoop | None = None) -> tuple[object, list[ModeCurves]]:
     from hovertop.stability import boundary_branches
 
     loop = loop or CurrentLoop()
-    fig, axes = plots.new_figure(ncols=3, nrows=2, size=(13.0, 7.5))
+    fig, axes = plots.new_figure(
+        ncols=3, nrows=2, size=(13.0, 7.5), layout=plots.FixedLayout(*FIG3_GRID)
+    )
     all_curves = []
     for ax, height in zip(axes, FIG3_HEIGHTS, strict=False):
         c3 = mode_curves(height, loop)
@@ -564,6 +656,7 @@ def figure3(loop: CurrentLoop | None = None) -> tuple[object, list[ModeCurves]]:
         f"Mode frequencies against spin at five heights, disk top a = {PAPER_TOP_RADIUS:g} R "
         "(Fig. 3); the last panel is a close-up of h = 0.6325 R",
         fontsize=10,
+        y=SUPTITLE_Y,
     )
     return fig, all_curves
 
@@ -587,7 +680,7 @@ def figure4(region: StabilityRegion, crit: CriticalHeights) -> object:
 
     b = region.branches
     marks = {"h_min": crit.h_min, "h_c1": crit.h_c1, "h_c2": crit.h_c2, "h_c3": crit.h_c3}
-    fig, axes = plots.new_figure()
+    fig, axes = plots.new_figure(layout=plots.FixedLayout(*FIG45_GRID))
     plots.plot_stability_region(
         region.heights, b.min1, b.min2, b.max, region.windows, marks, axes[0]
     )
@@ -604,7 +697,7 @@ def figure5(region: StabilityRegion, crit: CriticalHeights, loop: CurrentLoop) -
 
     b = region.branches
     marks = {"h_min": crit.h_min, "h_c1": crit.h_c1, "h_c2": crit.h_c2, "h_c3": crit.h_c3}
-    fig, axes = plots.new_figure()
+    fig, axes = plots.new_figure(layout=plots.FixedLayout(*FIG45_GRID))
     mass_marks = {f"m({k})": mass_at_height(loop, v) for k, v in marks.items() if v is not None}
     plots.plot_mass_region(
         region.masses, b.min1, b.min2, b.max, region.windows, mass_marks, axes[0]
@@ -652,6 +745,17 @@ def write_figures45(out: Path, loop: CurrentLoop | None = None) -> list[Path]:
         ],
     )
     return files
+
+
+#: The figure jobs of :func:`reproduce`, in the order of their files: progress message and
+#: writer (each writes its PNG and CSV files into a folder).
+_FIGURE_JOBS: tuple[tuple[str, Callable[[Path, CurrentLoop], list[Path]]], ...] = (
+    ("Fig. 2: mode frequencies against spin at h = 0.55 R", write_figure2),
+    ("Fig. 3: mode frequencies at five heights", write_figure3),
+    ("Figs. 4 and 5: stability region over heights and masses", write_figures45),
+)
+#: The order in which workers take the jobs: longest first, so that they finish together.
+_LONGEST_FIRST = (1, 2, 0)
 
 
 def write_readme_figures(out_dir: str | Path) -> list[Path]:

@@ -22,6 +22,7 @@ from matplotlib.text import Text
 from hovertop._validation import FloatArray
 
 __all__ = [
+    "FixedLayout",
     "ModeCurves",
     "new_figure",
     "plot_capture_probability",
@@ -60,15 +61,50 @@ class ModeCurves:
     windows: tuple[tuple[float, float], ...]
 
 
+@dataclass(frozen=True, slots=True)
+class FixedLayout:
+    """An Axes grid at fixed places in the figure, instead of a layout engine.
+
+    ``left``, ``right``, ``bottom`` and ``top`` are the edges of the grid as fractions of the
+    figure's width and height; ``wspace`` and ``hspace`` the gaps between Axes as fractions of
+    the mean Axes width and height (matplotlib's ``subplots_adjust``).
+
+    A layout engine (matplotlib's constrained layout) measures every text of the figure,
+    tick labels included, before it draws; for the six asinh panels of Fig. 3 that is a
+    third of the drawing time. The paper's figures have fixed sizes, fonts and labels, so
+    their grids are given here, at the places constrained layout chose for them.
+    """
+
+    left: float
+    right: float
+    bottom: float
+    top: float
+    wspace: float = 0.2
+    hspace: float = 0.2
+
+
 def new_figure(
-    ncols: int = 1, nrows: int = 1, size: tuple[float, float] = (6.4, 4.8)
+    ncols: int = 1,
+    nrows: int = 1,
+    size: tuple[float, float] = (6.4, 4.8),
+    layout: FixedLayout | None = None,
 ) -> tuple[Figure, np.ndarray]:
     """A figure with a grid of Axes (returned as a flat array).
 
     Headless: the figure has its own Agg canvas, without pyplot (which is slower to import
-    and keeps every figure until closed), and the user's backend is left alone.
+    and keeps every figure until closed), and the user's backend is left alone. The Axes are
+    placed by constrained layout, or at the fixed places of ``layout``.
     """
-    fig = Figure(figsize=size, dpi=SAVE_DPI, layout="constrained")
+    fig = Figure(figsize=size, dpi=SAVE_DPI, layout="constrained" if layout is None else None)
+    if layout is not None:
+        fig.subplots_adjust(
+            left=layout.left,
+            right=layout.right,
+            bottom=layout.bottom,
+            top=layout.top,
+            wspace=layout.wspace,
+            hspace=layout.hspace,
+        )
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, ncols, squeeze=False)
     return fig, axes.ravel()
@@ -298,8 +334,10 @@ def mark_abscissae(ax: Axes, marks: Mapping[str, float | None], fontsize: float 
     engine = fig.get_layout_engine()
     if engine is not None:
         engine.execute(fig)  # settle the layout so that the extents are final (no draw)
-    else:
-        fig.draw_without_rendering()
+    # without an engine the Axes are where they will be drawn; the data limits are settled
+    # by asking for them (matplotlib autoscales lazily)
+    ax.get_xlim()
+    ax.get_ylim()
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     to_axes = ax.transAxes.inverted()
     placed: list[Text] = []
