@@ -40,7 +40,7 @@ from collections.abc import Sequence  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
-import llvmlite  # noqa: E402
+import llvmlite  # type: ignore[import-untyped]  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
@@ -509,7 +509,7 @@ def levitron(args: argparse.Namespace) -> dict[str, Any]:
     spin1 = LEVITRON_END_SPIN * info["window"][0]
     k = 2.0 * top.I3 * (spin1**-0.5 - spin0**-0.5) / t_end
     damping = Damping(spin=k, spin_exponent=1.5)
-    system = System(plain.source, top, damping=damping)  # type: ignore[call-arg]
+    system = System(plain.source, top, damping=damping)
     info.update(flight_s=LEVITRON_FLIGHT_S, t_end=t_end, spin_down_k=k, end_spin_expected=spin1)
     out["levitron_problem"] = info
     refusal = fast_path_refusal(system, y0)
@@ -614,7 +614,7 @@ def batch(args: argparse.Namespace) -> dict[str, Any]:
     system, top = paper_system()
     y0s = batch_launches(top, args.n_flights)
     fly_batch(system, y0s[:2], 0.1)  # compile, or load the cached kernel
-    threads = numba.config.NUMBA_NUM_THREADS
+    threads = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     wall_all, result = best_time(
         lambda: fly_batch(system, y0s, args.t_batch, threads=threads), args.batch_repeats
     )
@@ -763,7 +763,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "numba_threads": 1,
             **{v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")},
         },
-        "threading_layer": numba.threading_layer(),
+        "threading_layer": numba.threading_layer(),  # type: ignore[attr-defined]
         "quick": args.quick,
         "versions": machine_info(),
     }
