@@ -184,7 +184,7 @@ def run(n: int, t_flight: float, chunk: int | None) -> dict[str, Any]:
         doc["scaling_2_workers"] = walls[1] / walls[2]
         doc["process_overhead_per_task_s"] = (walls[1] - bare) / n
         with (
-            LocalCluster(
+            LocalCluster(  # type: ignore[no-untyped-call, unused-ignore]
                 n_workers=2,
                 threads_per_worker=1,
                 processes=True,
@@ -192,10 +192,10 @@ def run(n: int, t_flight: float, chunk: int | None) -> dict[str, Any]:
                 dashboard_address=None,
                 scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
             ) as cluster,
-            Client(cluster) as client,  # type: ignore[no-untyped-call]
+            Client(cluster) as client,  # type: ignore[no-untyped-call, unused-ignore]
         ):
-            client.run(_warm)  # type: ignore[no-untyped-call]
-            executor = client.get_executor()  # type: ignore[no-untyped-call]
+            client.run(_warm)  # type: ignore[no-untyped-call, unused-ignore]
+            executor = client.get_executor()  # type: ignore[no-untyped-call, unused-ignore]
             doc["dask_flights_per_s_2"] = n / _timed_sweep(spec, root / "dask", executor, size)
     doc["scaling_target"] = 1.8
     doc["meets_scaling_target"] = doc["scaling_2_workers"] >= 1.8
@@ -210,7 +210,9 @@ def run(n: int, t_flight: float, chunk: int | None) -> dict[str, Any]:
     import dask
     import pyarrow
 
-    doc["machine"] = _common.machine_info(dask=dask.__version__, pyarrow=pyarrow.__version__)
+    doc["machine"] = _common.machine_info(
+        dask=str(getattr(dask, "__version__", "?")), pyarrow=pyarrow.__version__
+    )
     return doc
 
 
