@@ -317,62 +317,100 @@ FIGURE_FILES = [
 ]
 
 
-def _figure_files(tmp_path, monkeypatch, workers: int, name: str) -> tuple[list[str], dict]:
-    """reproduce() with the table skipped (the figures are what the workers do): the names of
-    the files it reports and the bytes of each CSV and the pixels of each PNG."""
+#: A fresh Python that runs reproduce() with the table skipped (the figures are what the
+#: workers do), in its own process: pytest's may run threads (dask, numba), and then
+#: reproduce() rightly refuses to fork. argv: folder, workers, "die" to make every worker
+#: exit at once. Prints the progress messages, then the file names.
+_REPRODUCE = """
+import os, sys
+from hovertop import paper
+
+def _exit_at_once(job, out, loop):
+    os._exit(3)
+
+paper.paper_rows = lambda loop: []
+if sys.argv[3] == "die":
+    paper._draw = _exit_at_once  # what the workers run (pickled by name from __main__)
+report = paper.reproduce(sys.argv[1], progress=print, workers=int(sys.argv[2]))
+print("FILES", *[p.name for p in report.files])
+"""
+
+
+def _reproduce_in_a_fresh_process(out, workers: int, die: bool = False) -> tuple[list, list]:
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", _REPRODUCE, str(out), str(workers), "die" if die else "-"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    return lines[:-1], lines[-1].split()[1:]
+
+
+def _content(folder, names: list[str]) -> dict:
     import matplotlib.image as mpimg
 
-    from hovertop import paper
-
-    monkeypatch.setattr(paper, "paper_rows", lambda loop: [])
-    out = tmp_path / name
-    report = paper.reproduce(out, workers=workers)
-    content = {
-        p.name: (p.read_bytes() if p.suffix == ".csv" else mpimg.imread(p)) for p in report.files
+    return {
+        n: ((folder / n).read_bytes() if n.endswith(".csv") else mpimg.imread(folder / n))
+        for n in names
     }
-    return [p.name for p in report.files], content
 
 
-def test_figures_drawn_by_workers_are_those_drawn_here(tmp_path, monkeypatch) -> None:
+def test_figures_drawn_by_workers_are_those_drawn_here(tmp_path) -> None:
     """Drawing Figs. 2-5 in worker processes changes neither which files are written, nor
     their order in the report, nor a byte of the data nor a pixel of the figures (exact:
     the same computation in another process)."""
     from hovertop import paper
 
-    if paper.default_workers() == 1:
+    if "fork" not in __import__("multiprocessing").get_all_start_methods():
         pytest.skip("no fork on this platform: the figures are always drawn in the process")
-    names_here, here = _figure_files(tmp_path, monkeypatch, 1, "here")
-    names_there, there = _figure_files(tmp_path, monkeypatch, 3, "workers")
-    assert names_here == FIGURE_FILES
-    assert names_there == names_here
-    for name in names_here:
+    said, names = _reproduce_in_a_fresh_process(tmp_path / "workers", 3)
+    assert any("in 3 worker processes" in m for m in said), said
+    here = paper.reproduce(tmp_path / "here", workers=1, progress=None)
+    assert [p.name for p in here.files] == names == FIGURE_FILES
+    ours, theirs = _content(tmp_path / "here", names), _content(tmp_path / "workers", names)
+    for name in names:
         if name.endswith(".csv"):
-            assert there[name] == here[name], name
+            assert theirs[name] == ours[name], name
         else:
-            assert np.array_equal(there[name], here[name]), name
+            assert np.array_equal(theirs[name], ours[name]), name
 
 
-def test_a_worker_that_dies_loses_no_figure(tmp_path, monkeypatch) -> None:
+def test_a_worker_that_dies_loses_no_figure(tmp_path) -> None:
     """Workers that exit without a word (here every one, at once): the figures are drawn in
     the main process instead, and all seven files are written."""
+    if "fork" not in __import__("multiprocessing").get_all_start_methods():
+        pytest.skip("no fork on this platform")
+    said, names = _reproduce_in_a_fresh_process(tmp_path / "figs", 2, die=True)
+    assert names == FIGURE_FILES
+    assert all((tmp_path / "figs" / n).stat().st_size > 0 for n in names)
+    assert any("its worker process stopped; drawn here" in m for m in said), said
+
+
+def test_no_fork_while_other_threads_run(tmp_path, monkeypatch) -> None:
+    """With another thread alive the figures are drawn in this process, and it says why."""
+    import threading
+
     from hovertop import paper
 
-    if paper.default_workers() == 1:
-        pytest.skip("no fork on this platform")
-    monkeypatch.setattr(paper, "_draw", _exit_at_once)  # what the workers run
-    messages: list[str] = []
     monkeypatch.setattr(paper, "paper_rows", lambda loop: [])
-    report = paper.reproduce(tmp_path / "figs", progress=messages.append, workers=2)
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        said: list[str] = []
+        report = paper.reproduce(tmp_path, progress=said.append, workers=3)
+    finally:
+        stop.set()
+        other.join()
     assert [p.name for p in report.files] == FIGURE_FILES
-    assert all(p.stat().st_size > 0 for p in report.files)
-    assert any("worker processes" in m for m in messages)
-
-
-def _exit_at_once(job, out, loop):
-    """A figure worker that dies before it draws (module level: the pool pickles it)."""
-    import os
-
-    os._exit(3)
+    assert any("other threads run in this process" in m for m in said), said
+    assert not any("worker processes" in m for m in said), said
 
 
 @pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])

@@ -13,6 +13,7 @@ import functools
 import math
 import multiprocessing
 import os
+import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -494,6 +495,14 @@ def default_workers() -> int:
     return max(1, min(MAX_WORKERS, cpus))
 
 
+def _safe_to_fork() -> bool:
+    """Whether this process may be forked for figure workers: POSIX fork exists and no other
+    thread runs (a forked child has only the calling thread, and a lock another thread held
+    at the fork, in the import system or an allocator, would stay locked in the child for
+    ever). ``hovertop paper`` forks before numba or anything else starts a thread."""
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+
+
 def _draw(job: int, out: Path, loop: CurrentLoop) -> list[Path]:
     """Run figure job ``job`` (an index into :data:`_FIGURE_JOBS`); a worker's entry point."""
     return _FIGURE_JOBS[job][1](out, loop)
@@ -515,8 +524,9 @@ def reproduce(
     workers : int, optional
         Processes that draw the figures while this one computes the table: 1 draws them
         here, after the table; the default is :func:`default_workers` (one per figure, at
-        most the usable CPUs). Workers are forked (POSIX); where forking is not available the
-        figures are drawn here. The files and numbers do not depend on it.
+        most the usable CPUs). Workers are forked (POSIX); where forking is not available, or
+        not safe because other threads run in this process, the figures are drawn here (and
+        ``progress`` says so). The files and numbers do not depend on it.
 
     Notes
     -----
@@ -541,7 +551,13 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     workers = min(workers, MAX_WORKERS)
     done: dict[int, list[Path]] = {}
-    if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+    if workers > 1 and not _safe_to_fork():
+        say(
+            "other threads run in this process (forking it could deadlock a worker): "
+            "drawing the figures here"
+        )
+        workers = 1
+    if workers > 1:
         say(f"drawing Figs. 2-5 in {workers} worker processes while computing the numbers")
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
             futures: dict[int, Future[list[Path]]] = {
