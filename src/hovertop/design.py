@@ -93,6 +93,7 @@ from hovertop.fields.magnets import (
     DipoleRing,
 )
 from hovertop.fields.profile import fit_axial_profile
+from hovertop.forked import Background
 from hovertop.presets import PRESETS, TopSI, annulus, rod, top_from_parts
 from hovertop.region import FixedInertia, MassWindow, height_windows, mass_window, stability_region
 from hovertop.scan import bisect_edge, expand_bracket
@@ -1801,6 +1802,11 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     s: Scales = hover["scales"]
     w0 = s.factor(Quantity.FREQUENCY)
     to_g = grams_per_m0(s)
+    # the tilted-base study (a third of the analysis) shares nothing with the rest but the
+    # hover: on a second core it runs in a forked worker meanwhile (hovertop.forked)
+    tilt_study = (
+        Background(_tilt_report, hover, to_g) if design.tilt and hover["windows_rad_s"] else None
+    )
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
@@ -1870,46 +1876,12 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
             "edge_kinds": [],
             "note": "no spin is stable at the hover height, so there is no mass window to close",
         }
-    if design.tilt and hover["windows_rad_s"]:
-        say("base tilt that closes the mass window (every equilibrium branch; under a minute)")
-        from hovertop.linearize import closing_tilt_analysis, default_search_region
-
-        spin_rpm = rad_per_s_to_rpm(hover["middle_rad_s"])
-        try:
-            region = default_search_region(
-                hover["source"], hover["top"], fixed_inertia=True, height=hover["height"]
-            )
-            closing = closing_tilt_analysis(
-                hover["source"],
-                hover["top"],
-                hover["middle_rad_s"] / w0,
-                tilt_step=0.2,
-                n_scan=16,
-                fixed_inertia=True,
-                region=region,
-            )
-        except (NoEquilibriumError, InvalidParameterError) as exc:
-            doc["tilt"] = {"closing_tilt_deg": None, "spin_rpm": spin_rpm, "error": str(exc)}
-        else:
-            last = closing.last_open
-            untilted = closing.untilted
-            doc["tilt"] = {
-                "closing_tilt_deg": closing.tilt_deg,
-                "spin_rpm": spin_rpm,
-                "status": closing.status,
-                "edge_kinds": list(closing.edge_kinds),
-                "closing_mass_g": None
-                if last is None or closing.status != "closes"
-                else 0.5 * (last.mass_min + last.mass_max) * to_g,
-                "untilted_mass_windows_g": [
-                    [iv.mass_min * to_g, iv.mass_max * to_g] for iv in untilted.intervals
-                ],
-                "tilt_max_deg": closing.tilt_max,
-                "note": "closing_tilt_deg is null when status is 'open' (still open at "
-                "tilt_max_deg) or 'no_window' (no mass is stable at this spin on a level "
-                "base); edge kinds: 'fold' = the tilted equilibrium is lost, 'spin' = "
-                "linear stability is lost at this spin",
-            }
+    if tilt_study is not None:
+        say(
+            "base tilt that closes the mass window (every equilibrium branch; under a minute)"
+            + (": done in a worker process meanwhile" if tilt_study.forked else "")
+        )
+        doc["tilt"] = tilt_study.result()
     if not design.axisymmetric and hover["windows_rad_s"]:
         say("full-model linearisation of the non-axisymmetric base")
         from hovertop.dynamics import System
@@ -1963,6 +1935,51 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
         doc=doc,
         figures={"hover": hover, "mass_window": mw, "scales": s, "spin_down": spin_curve},
     )
+
+
+def _tilt_report(hover: dict[str, Any], to_g: float) -> dict[str, Any]:
+    """The design report's ``tilt`` section: the base tilt that closes the mass window at the
+    window's middle spin (:func:`hovertop.linearize.closing_tilt_analysis`); masses in g,
+    spins in rpm, tilts in degrees."""
+    from hovertop.linearize import closing_tilt_analysis, default_search_region
+
+    s: Scales = hover["scales"]
+    w0 = s.factor(Quantity.FREQUENCY)
+    spin_rpm = rad_per_s_to_rpm(hover["middle_rad_s"])
+    try:
+        region = default_search_region(
+            hover["source"], hover["top"], fixed_inertia=True, height=hover["height"]
+        )
+        closing = closing_tilt_analysis(
+            hover["source"],
+            hover["top"],
+            hover["middle_rad_s"] / w0,
+            tilt_step=0.2,
+            n_scan=16,
+            fixed_inertia=True,
+            region=region,
+        )
+    except (NoEquilibriumError, InvalidParameterError) as exc:
+        return {"closing_tilt_deg": None, "spin_rpm": spin_rpm, "error": str(exc)}
+    last = closing.last_open
+    untilted = closing.untilted
+    return {
+        "closing_tilt_deg": closing.tilt_deg,
+        "spin_rpm": spin_rpm,
+        "status": closing.status,
+        "edge_kinds": list(closing.edge_kinds),
+        "closing_mass_g": None
+        if last is None or closing.status != "closes"
+        else 0.5 * (last.mass_min + last.mass_max) * to_g,
+        "untilted_mass_windows_g": [
+            [iv.mass_min * to_g, iv.mass_max * to_g] for iv in untilted.intervals
+        ],
+        "tilt_max_deg": closing.tilt_max,
+        "note": "closing_tilt_deg is null when status is 'open' (still open at "
+        "tilt_max_deg) or 'no_window' (no mass is stable at this spin on a level "
+        "base); edge kinds: 'fold' = the tilted equilibrium is lost, 'spin' = "
+        "linear stability is lost at this spin",
+    }
 
 
 def _launch_window(design: Design, hover: dict[str, Any], shape: FixedInertia) -> dict[str, Any]:

@@ -12,8 +12,6 @@ import csv
 import functools
 import math
 import multiprocessing
-import os
-import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -29,6 +27,7 @@ from hovertop.equilibrium import equilibrium_mass, maximum_lift
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
 from hovertop.fields.loop import CurrentLoop
+from hovertop.forked import fork_safe, usable_cpus
 from hovertop.region import (
     CriticalHeights,
     StabilityRegion,
@@ -488,19 +487,7 @@ def default_workers() -> int:
     processes cannot be forked."""
     if "fork" not in multiprocessing.get_all_start_methods():
         return 1
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        cpus = os.cpu_count() or 1
-    return max(1, min(MAX_WORKERS, cpus))
-
-
-def _safe_to_fork() -> bool:
-    """Whether this process may be forked for figure workers: POSIX fork exists and no other
-    thread runs (a forked child has only the calling thread, and a lock another thread held
-    at the fork, in the import system or an allocator, would stay locked in the child for
-    ever). ``hovertop paper`` forks before numba or anything else starts a thread."""
-    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+    return max(1, min(MAX_WORKERS, usable_cpus()))
 
 
 def _draw(job: int, out: Path, loop: CurrentLoop) -> list[Path]:
@@ -551,7 +538,7 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     workers = min(workers, MAX_WORKERS)
     done: dict[int, list[Path]] = {}
-    if workers > 1 and not _safe_to_fork():
+    if workers > 1 and not fork_safe():
         say(
             "other threads run in this process (forking it could deadlock a worker): "
             "drawing the figures here"

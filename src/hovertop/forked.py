@@ -1,0 +1,115 @@
+"""Independent parts of a command in forked worker processes, on a second core.
+
+``hovertop paper`` draws its figures and ``hovertop design`` studies the tilted base while the
+main process computes the rest: parts that share nothing but their inputs. A forked worker
+starts with everything the main process has loaded (imported modules, numba kernels loaded
+from the cache), so it costs a few milliseconds to start, unlike a spawned one (which would
+import numpy, scipy and numba again, about two seconds). The results come back pickled.
+
+Forking is POSIX-only, and only safe while no other thread runs: the child has only the
+calling thread, and a lock another thread held at the fork (in the import system, an
+allocator, a logging handler) would stay locked in the child for ever. :func:`fork_safe` says
+whether both hold; where it does not, the work runs in the calling process, with the same
+result. A worker that dies (killed, out of memory) loses nothing either: its part is computed
+in the calling process instead. No unit of its own: values pass through unchanged.
+"""
+
+from __future__ import annotations
+
+import itertools
+import multiprocessing
+import os
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from typing import Generic, TypeVar, cast
+
+__all__ = ["Background", "fork_safe", "usable_cpus"]
+
+T = TypeVar("T")
+
+
+def fork_safe() -> bool:
+    """Whether this process may fork workers: POSIX ``fork`` exists and no other thread runs."""
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+
+
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+class Background(Generic[T]):
+    """``function(*args)`` in a forked worker process, started now; :meth:`result` waits.
+
+    The worker is forked only when :func:`fork_safe` and at least two CPUs are usable;
+    otherwise (or with ``enabled=False``) nothing starts and :meth:`result` calls the
+    function in this process. If the worker dies, :meth:`result` calls it here too. An
+    exception raised by the function in the worker is raised by :meth:`result`, as it would
+    be here. The value must pickle (it comes back through a pipe); the function and its
+    arguments need not (the worker inherits them with the fork).
+
+    Attributes
+    ----------
+    forked : bool
+        Whether a worker process was started.
+    fell_back : bool
+        Whether :meth:`result` had to compute the value here after the worker died.
+    """
+
+    def __init__(self, function: Callable[..., T], *args: object, enabled: bool = True) -> None:
+        self._function = function
+        self._args = args
+        self._pool: ProcessPoolExecutor | None = None
+        self._future: Future[T] | None = None
+        self.fell_back = False
+        if enabled and usable_cpus() > 1 and fork_safe():
+            # the call is left in a module global, which the worker inherits with the fork:
+            # only its key is pickled (the arguments need not pickle; the result must)
+            key = next(_KEYS)
+            _CALLS[key] = (function, args)
+            try:
+                self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+                self._future = cast(
+                    "Future[T]",
+                    self._pool.submit(_call, key),  # forks the worker
+                )
+            finally:
+                del _CALLS[key]
+        self.forked = self._future is not None
+
+    def result(self) -> T:
+        """The function's value, from the worker (waiting for it) or computed here (once)."""
+        if self._future is None or self._pool is None:
+            return self._function(*self._args)
+        try:
+            value = self._future.result()
+        except BrokenProcessPool:
+            self.fell_back = True
+            value = self._function(*self._args)
+        finally:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+        self._future = None
+        self._function = _returns(value)
+        self._args = ()
+        return value
+
+
+#: Calls waiting for their worker, by key (see :class:`Background`).
+_CALLS: dict[int, tuple[Callable[..., object], tuple[object, ...]]] = {}
+_KEYS = itertools.count()
+
+
+def _call(key: int) -> object:
+    """A worker's entry point: the call it inherited under ``key``."""
+    function, args = _CALLS[key]
+    return function(*args)
+
+
+def _returns(value: T) -> Callable[[], T]:
+    return lambda: value
