@@ -177,3 +177,63 @@ def test_a_mass_cap_at_the_level_lift_closes_the_window_too_early():
     cut = mass_window_at_spin(LOOP, SHAPE, 12.0, 0.8, mass_range=(0.85, free.mass_max - 1e-4))
     assert (cut.lower_kind, cut.upper_kind) == ("fold", "mass_range")
     assert cut.mass_min == free.mass_min
+
+
+def test_tilt_scan_on_two_cores_is_the_same_scan():
+    """tilt_scan hands the second half of the tilts to a forked worker (hovertop.forked) when
+    a second core is free: the rows, their order and the progress calls are exactly those of
+    one process (here: a fresh Python, which forks, against this process with a thread alive,
+    which does not). Exact: the same computation in another process."""
+    import multiprocessing
+    import subprocess
+    import sys
+    import threading
+
+    from hovertop.forked import usable_cpus
+
+    if "fork" not in multiprocessing.get_all_start_methods() or usable_cpus() < 2:
+        pytest.skip("no fork, or one CPU: nothing is forked")
+    tilts = [0.0, 0.05, 0.1, 0.15]
+    code = (
+        "from hovertop import CurrentLoop, Top\n"
+        "from hovertop.linearize import tilt_scan\n"
+        "import hovertop.forked as F\n"
+        "forked = []\n"
+        "class Spy(F.Background):\n"
+        "    def __init__(self, *a, **k):\n"
+        "        super().__init__(*a, **k)\n"
+        "        forked.append(self.forked)\n"
+        "F.Background = Spy\n"
+        "calls = []\n"
+        f"rows = tilt_scan(CurrentLoop(), Top.disk(mass=1.0, radius=0.25), 12.0, {tilts!r}, n_scan=12,\n"
+        "                 progress=lambda i, n, r: calls.append((i, n, r.tilt_deg)))\n"
+        "print(forked, calls)\n"
+        "print([(r.tilt_deg, r.mass_min.hex(), r.mass_max.hex(), r.lower_kind, r.upper_kind)"
+        " for r in rows])\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    there = done.stdout.splitlines()
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        calls: list[tuple[int, int, float]] = []
+        rows = tilt_scan(
+            LOOP,
+            SHAPE,
+            12.0,
+            tilts,
+            n_scan=12,
+            progress=lambda i, n, r: calls.append((i, n, r.tilt_deg)),
+        )
+    finally:
+        stop.set()
+        other.join()
+    here = [
+        (r.tilt_deg, r.mass_min.hex(), r.mass_max.hex(), r.lower_kind, r.upper_kind) for r in rows
+    ]
+    assert there[0] == f"[True] {calls!r}"  # the fresh Python forked a worker
+    assert there[1] == repr(here)

@@ -31,8 +31,13 @@ T = TypeVar("T")
 
 
 def fork_safe() -> bool:
-    """Whether this process may fork workers: POSIX ``fork`` exists and no other thread runs."""
-    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+    """Whether this process may fork workers: POSIX ``fork`` exists, no other thread runs, and
+    this is not itself a daemonic worker (``multiprocessing`` forbids those children)."""
+    return (
+        "fork" in multiprocessing.get_all_start_methods()
+        and threading.active_count() == 1
+        and not multiprocessing.current_process().daemon
+    )
 
 
 def usable_cpus() -> int:
@@ -78,6 +83,9 @@ class Background(Generic[T]):
                     "Future[T]",
                     self._pool.submit(_call, key),  # forks the worker
                 )
+            except OSError:  # no process could be started (a limit): it runs here
+                self._pool = None
+                self._future = None
             finally:
                 del _CALLS[key]
         self.forked = self._future is not None

@@ -1407,11 +1407,13 @@ def tilt_scan(
 
     ``region`` (units of R) defaults to :func:`default_search_region`.
     """
+    from hovertop.forked import Background
+
     tilts = np.atleast_1d(np.asarray(tilts_deg, dtype=float))
     region = region or default_search_region(source, shape, fixed_inertia)
-    rows: list[TiltRow] = []
-    for i, tilt in enumerate(tilts):
-        row = mass_window_at_spin(
+
+    def row(tilt: float) -> TiltRow:
+        return mass_window_at_spin(
             source,
             shape,
             spin,
@@ -1420,9 +1422,22 @@ def tilt_scan(
             region=region,
             n_scan=n_scan,
         )
-        rows.append(row)
+
+    # the tilts are independent: on a second core a forked worker takes the second half
+    # (hovertop.forked; the same rows, in the same order, as one process computes them)
+    half = (len(tilts) + 1) // 2
+    rest = Background(lambda: [row(t) for t in tilts[half:]], enabled=len(tilts) >= 4)
+    if not rest.forked:
+        half = len(tilts)
+    rows: list[TiltRow] = []
+    for tilt in tilts[:half]:
+        rows.append(row(tilt))
         if callable(progress):
-            progress(i + 1, len(tilts), row)
+            progress(len(rows), len(tilts), rows[-1])
+    for later in rest.result() if rest.forked else []:
+        rows.append(later)
+        if callable(progress):
+            progress(len(rows), len(tilts), later)
     return rows
 
 
