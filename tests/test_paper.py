@@ -325,8 +325,12 @@ _REPRODUCE = """
 import os, sys
 from hovertop import paper
 
+PARENT = os.getpid()
+
 def _exit_at_once(job, out, loop):
-    os._exit(3)
+    if os.getpid() != PARENT:
+        os._exit(3)  # a worker dies; in the main process the figure is drawn
+    return paper._FIGURE_JOBS[job][1](out, loop)
 
 paper.paper_rows = lambda loop: []
 if sys.argv[3] == "die":

@@ -1802,11 +1802,17 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     s: Scales = hover["scales"]
     w0 = s.factor(Quantity.FREQUENCY)
     to_g = grams_per_m0(s)
-    # the tilted-base study (a third of the analysis) shares nothing with the rest but the
-    # hover: on a second core it runs in a forked worker meanwhile (hovertop.forked)
-    tilt_study = (
-        Background(_tilt_report, hover, to_g) if design.tilt and hover["windows_rad_s"] else None
-    )
+    # the tilted-base study and the launch (each a third of the analysis) share nothing with
+    # the rest but the hover: on a second core they run in forked workers meanwhile
+    # (hovertop.forked), and their sections land where they always did
+    shape = FixedInertia(hover["top"])
+    studies: dict[str, tuple[Callable[..., dict[str, Any]], tuple[object, ...]]] = {}
+    if design.tilt and hover["windows_rad_s"]:
+        studies["tilt"] = (_tilt_report, (hover, to_g))
+    if design.launch:
+        studies["launch"] = (_launch_window, (design, hover, shape))
+    started = dict(zip(studies, Background.together(list(studies.values())), strict=True))
+    tilt_study, launch_study = started.get("tilt"), started.get("launch")
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
@@ -1837,7 +1843,6 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
             "(its axisymmetric part); see full_model for the numerical linearisation"
         )
     say("mass window")
-    shape = FixedInertia(hover["top"])
     mw = mass_window_near(hover["source"], shape, hover["top"].mass)
     doc["mass_window_g"] = [mw.lower * to_g, mw.upper * to_g]
     doc["mass_tolerance_percent"] = mw.tolerance_percent
@@ -1854,9 +1859,12 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
         "mass_after_g": top.mass_kg * 1e3 + n_washers * washer_g,
         "window_middle_g": middle_g,
     }
-    if design.launch:
-        say("gentle launch from a rising plate")
-        doc.update(_launch_window(design, hover, shape))
+    if launch_study is not None:
+        say(
+            "gentle launch from a rising plate"
+            + (": done in a worker process meanwhile" if launch_study.forked else "")
+        )
+        doc.update(launch_study.result())
     else:
         doc["launch_mass_window_g"] = None
         doc["launch"] = {"note": "not computed ([analysis] launch = false)"}

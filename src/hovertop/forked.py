@@ -20,7 +20,7 @@ import itertools
 import multiprocessing
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Generic, TypeVar, cast
@@ -58,10 +58,14 @@ class Background(Generic[T]):
     be here. The value must pickle (it comes back through a pipe); the function and its
     arguments need not (the worker inherits them with the fork).
 
+    Several calls at once: :meth:`together` (one pool, forked before its manager thread
+    starts; a second ``Background`` started while the first runs would find that thread and
+    run here).
+
     Attributes
     ----------
     forked : bool
-        Whether a worker process was started.
+        Whether the call was handed to a worker process.
     fell_back : bool
         Whether :meth:`result` had to compute the value here after the worker died.
     """
@@ -69,43 +73,70 @@ class Background(Generic[T]):
     def __init__(self, function: Callable[..., T], *args: object, enabled: bool = True) -> None:
         self._function = function
         self._args = args
-        self._pool: ProcessPoolExecutor | None = None
         self._future: Future[T] | None = None
+        self._done = False
+        self._value: T | None = None
         self.fell_back = False
-        if enabled and usable_cpus() > 1 and fork_safe():
-            # the call is left in a module global, which the worker inherits with the fork:
-            # only its key is pickled (the arguments need not pickle; the result must)
-            key = next(_KEYS)
-            _CALLS[key] = (function, args)
-            try:
-                self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
-                self._future = cast(
-                    "Future[T]",
-                    self._pool.submit(_call, key),  # forks the worker
-                )
-            except OSError:  # no process could be started (a limit): it runs here
-                self._pool = None
-                self._future = None
-            finally:
-                del _CALLS[key]
-        self.forked = self._future is not None
+        self.forked = False
+        if enabled:
+            _fork([self], workers=1)
+
+    @classmethod
+    def together(
+        cls,
+        calls: Sequence[tuple[Callable[..., T], tuple[object, ...]]],
+        *,
+        workers: int | None = None,
+        enabled: bool = True,
+    ) -> list[Background[T]]:
+        """Start ``(function, args)`` calls in one pool of ``workers`` forked processes
+        (default: one per call, at most the usable CPUs); the calls are taken in order, as
+        workers come free. Returns their handles, in the order of ``calls``."""
+        jobs = [cls(function, *args, enabled=False) for function, args in calls]
+        if enabled and jobs:
+            _fork(jobs, workers=min(workers or len(jobs), len(jobs), usable_cpus()))
+        return jobs
 
     def result(self) -> T:
         """The function's value, from the worker (waiting for it) or computed here (once)."""
-        if self._future is None or self._pool is None:
-            return self._function(*self._args)
-        try:
-            value = self._future.result()
-        except BrokenProcessPool:
-            self.fell_back = True
+        if self._done:
+            return cast(T, self._value)
+        if self._future is None:
             value = self._function(*self._args)
-        finally:
-            self._pool.shutdown(wait=True)
-            self._pool = None
-        self._future = None
-        self._function = _returns(value)
-        self._args = ()
+        else:
+            try:
+                value = self._future.result()
+            except BrokenProcessPool:
+                self.fell_back = True
+                value = self._function(*self._args)
+            self._future = None
+        self._done, self._value = True, value
         return value
+
+
+def _fork(jobs: Sequence[Background[T]], workers: int) -> None:
+    """Hand ``jobs`` to a pool of ``workers`` forked processes, if forking is safe here."""
+    if workers < 1 or usable_cpus() < 2 or not fork_safe():
+        return
+    # each call is left in a module global, which the workers inherit with the fork: only its
+    # key is pickled (the arguments need not pickle; the value must)
+    keys = [next(_KEYS) for _ in jobs]
+    for key, job in zip(keys, jobs, strict=True):
+        _CALLS[key] = (job._function, job._args)
+    try:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
+        # the first submit forks every worker (the fork context starts them all at once,
+        # before the pool's manager thread); the workers exit when the queue is done
+        futures = [pool.submit(_call, key) for key in keys]
+        pool.shutdown(wait=False)
+    except OSError:  # no process could be started (a limit): the calls run here
+        return
+    finally:
+        for key in keys:
+            del _CALLS[key]
+    for job, future in zip(jobs, futures, strict=True):
+        job._future = cast("Future[T]", future)
+        job.forked = True
 
 
 #: Calls waiting for their worker, by key (see :class:`Background`).
@@ -117,7 +148,3 @@ def _call(key: int) -> object:
     """A worker's entry point: the call it inherited under ``key``."""
     function, args = _CALLS[key]
     return function(*args)
-
-
-def _returns(value: T) -> Callable[[], T]:
-    return lambda: value

@@ -13,8 +13,6 @@ import functools
 import math
 import multiprocessing
 from collections.abc import Callable
-from concurrent.futures import Future, ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,7 +25,7 @@ from hovertop.equilibrium import equilibrium_mass, maximum_lift
 from hovertop.errors import InvalidParameterError
 from hovertop.fields.base import AxialField
 from hovertop.fields.loop import CurrentLoop
-from hovertop.forked import fork_safe, usable_cpus
+from hovertop.forked import Background, fork_safe, usable_cpus
 from hovertop.region import (
     CriticalHeights,
     StabilityRegion,
@@ -546,19 +544,15 @@ def reproduce(
         workers = 1
     if workers > 1:
         say(f"drawing Figs. 2-5 in {workers} worker processes while computing the numbers")
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            futures: dict[int, Future[list[Path]]] = {
-                job: pool.submit(_draw, job, out, loop) for job in _LONGEST_FIRST
-            }
-            say("computing the paper's numbers (the tilted-base row takes a few seconds)")
-            rows = paper_rows(loop)
-            for job, future in futures.items():
-                try:
-                    done[job] = future.result()
-                except BrokenProcessPool:
-                    say(f"{_FIGURE_JOBS[job][0]}: its worker process stopped; drawn here")
-                    continue
-                say(f"{_FIGURE_JOBS[job][0]}: written")
+        drawing = Background.together(
+            [(_draw, (job, out, loop)) for job in _LONGEST_FIRST], workers=workers
+        )
+        say("computing the paper's numbers (the tilted-base row takes a few seconds)")
+        rows = paper_rows(loop)
+        for job, handle in zip(_LONGEST_FIRST, drawing, strict=True):
+            done[job] = handle.result()  # drawn here if its worker died
+            how = "its worker process stopped; drawn here" if handle.fell_back else "written"
+            say(f"{_FIGURE_JOBS[job][0]}: {how}")
     else:
         say("computing the paper's numbers (the tilted-base row takes a few seconds)")
         rows = paper_rows(loop)
