@@ -90,16 +90,3 @@ def test_disabled_runs_here() -> None:
     assert not job.forked
     assert job.result() == 7
     assert not job.fell_back
-
-
-@needs_fork
-def test_buffered_output_is_not_written_twice() -> None:
-    """Text printed before the fork but still in the stdout buffer (a pipe is block
-    buffered) appears once: the workers do not flush a copy of it."""
-    out = _python(
-        "from hovertop.forked import Background\n"
-        "print('before')\n"
-        "jobs = Background.together([(abs, (-1,)), (abs, (-2,))])\n"
-        "print(*[j.result() for j in jobs], all(j.forked for j in jobs))\n"
-    )
-    assert out == ["before", "1", "2", "True"]

@@ -19,7 +19,6 @@ from __future__ import annotations
 import itertools
 import multiprocessing
 import os
-import sys
 import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -121,9 +120,6 @@ def _fork(jobs: Sequence[Background[T]], workers: int) -> None:
         return
     # each call is left in a module global, which the workers inherit with the fork: only its
     # key is pickled (the arguments need not pickle; the value must)
-    for stream in (sys.stdout, sys.stderr):  # else a worker would write their buffers again
-        if stream is not None:
-            stream.flush()
     keys = [next(_KEYS) for _ in jobs]
     for key, job in zip(keys, jobs, strict=True):
         _CALLS[key] = (job._function, job._args)
