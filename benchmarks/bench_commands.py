@@ -23,8 +23,10 @@ Commands (``--quick``: one run each of the first two):
 The targets of issue 8 on the project's 2-core machine: tilt < 3 s, paper < 5 s, every
 design < 3 s. The machine's load average at the start is recorded (``load_average``): wall
 times on a shared machine are only comparable at similar load, so the median CPU time of the
-command (user + system, ``cpu_s``) is reported beside it; on an idle machine the two agree
-for these single-threaded commands.
+command (user + system, ``cpu_s``, its worker processes included) is reported beside it.
+``paper``, ``tilt`` and the designs with a launch or tilt study hand independent parts to
+forked worker processes when a second core is free (:mod:`hovertop.forked`), so on an idle
+two-core machine their wall time is below their CPU time; on a loaded one the two approach.
 
 Run ``python benchmarks/bench_commands.py`` (text) or ``--json`` (one JSON object,
 ``{"commands": [{"argv": [...], "wall_s": ...}, ...], ...}``).
