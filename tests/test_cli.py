@@ -901,3 +901,14 @@ def test_full_model_refuses_a_top_that_is_not_a_rigid_body(command, capsys):
     assert cli.main(argv) == 2
     doc = strict_json(capsys.readouterr().out)
     assert "--I3" in doc["error"]["message"]
+
+
+def test_a_growth_rate_at_rounding_level_prints_as_zero() -> None:
+    """Undamped, in its window, every eigenvalue of the linearisation is imaginary (a
+    conservative system): a real part of 4e-16 1/s beside a 46 Hz mode is rounding and reads
+    0; a real one, 1e-3 of the fastest mode, is printed as computed."""
+    modes = [45.8, 3.28, 0.659, -0.233]
+    assert cli._growth_text(4.12e-16, modes).startswith("0 1/s (neutral")
+    assert cli._growth_text(-4.12e-16, modes).startswith("0 1/s (neutral")
+    assert cli._growth_text(0.288, modes) == "0.288 1/s"
+    assert cli._growth_text(1e-16, []) == "1e-16 1/s"  # nothing to compare with

@@ -2183,7 +2183,7 @@ def _design_lines(doc: dict[str, Any]) -> list[str]:
         out.append(
             f"  full-model linearisation (no axial symmetry): spin window {windows or 'none'}"
             f"; growth rate at {doc['mode_spin_rpm']:.0f} rpm "
-            f"{full['growth_rate_per_s_at_mode_spin']:.3g} 1/s"
+            + _growth_text(full["growth_rate_per_s_at_mode_spin"], doc["mode_frequencies_Hz"])
         )
     if nested_from is not None:  # indent the point-dipole block under its header
         out[nested_from:] = ["  " + line for line in out[nested_from:]]
@@ -2468,6 +2468,23 @@ def _add_top_flags(parser: argparse.ArgumentParser, kept: str = "") -> None:
     parser.add_argument(
         "--I3", type=_INERTIA, help=f"axial moment of inertia, units of m0 R^2{kept}"
     )
+
+
+#: A growth rate below this fraction of the fastest mode's angular frequency is rounding: in
+#: a window the undamped linearisation's eigenvalues are imaginary, and what is left of their
+#: real parts is rounding (square_plate: 4e-16 1/s against 288 rad/s).
+GROWTH_RATE_FLOOR = 1e-9
+
+
+def _growth_text(rate: float, frequencies_Hz: Sequence[float | None]) -> str:
+    """The largest growth rate (1/s) for the text report: '0' when it is rounding."""
+    fastest = max((2 * math.pi * abs(f) for f in frequencies_Hz if f is not None), default=0.0)
+    if fastest > 0 and abs(rate) <= GROWTH_RATE_FLOOR * fastest:
+        return (
+            f"0 1/s (neutral: the largest real part, {rate:.1e} 1/s, is below "
+            f"{GROWTH_RATE_FLOOR:g} of the fastest mode: rounding)"
+        )
+    return f"{rate:.3g} 1/s"
 
 
 def build_parser() -> argparse.ArgumentParser:
