@@ -120,6 +120,8 @@ __all__ = [
     "launch_inputs",
     "load_design",
     "mass_window_near",
+    "mode_curves_si",
+    "region_si",
     "scaled_base",
     "temperature_margin",
 ]
