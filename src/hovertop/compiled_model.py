@@ -219,6 +219,14 @@ def _reduced_poses(
             )
 
 
+def _writable(a: FloatArray) -> FloatArray:
+    """``a`` as a C-contiguous, writable float64 array (a copy only where needed): a read-only
+    view (np.broadcast_to) would make numba load a second specialisation of the kernel from
+    its cache (~10-20 ms a process) for the same arithmetic."""
+    out = np.ascontiguousarray(a, dtype=np.float64)
+    return out if out.flags.writeable else out.copy()
+
+
 def reduced_poses(
     position: FloatArray,
     axis0: FloatArray,
@@ -245,7 +253,7 @@ def reduced_poses(
         c(e1),
         c(e2),
         c(ell),
-        c(q, dtype=np.float64),
+        _writable(q),
         c(nodes),
         r,
         n,
@@ -338,7 +346,7 @@ def reduced_rates(
         c(e1),
         c(e2),
         c(ell),
-        c(q, dtype=np.float64),
+        _writable(q),
         r,
         n,
         L,
