@@ -248,6 +248,31 @@ def test_launch_window_edges_satisfy_their_definitions() -> None:
     assert w.tolerance_percent == pytest.approx(100 * (1 - w.mass_min / w.mass_max), rel=1e-12)
 
 
+def test_jump_edge_solved_directly_matches_bisection_of_the_margin() -> None:
+    """The lower launch edge is a jump of the vertical margin (m v^2/2, where the plate's stop
+    passes the hover point). Solved directly (the root of plate_stop - h, then two margins
+    round it) it must agree with brentq bisecting the margin itself, the second formulation,
+    to the edges' tolerance 1e-10 R (both), in a few margins instead of ~40."""
+    v, t = hl.GENTLE_LAUNCH, hl.DEFAULT_REACTION_TIME
+    calls: list[float] = []
+
+    def margin(h: float) -> float:
+        calls.append(h)
+        return hl._margin_at(LOOP, SHAPE, h, v, t)
+
+    def jump(h: float) -> float:
+        return hl._stop_above_hover(LOOP, SHAPE, h, v, t)
+
+    outside, inside = 0.505, 0.515  # margin <= 0 below h_min ~ 0.5100 R, > 0 above it
+    bisected = hl._edge(margin, outside, inside)
+    n_bisected = len(calls)
+    calls.clear()
+    direct = hl._edge(margin, outside, inside, jump)
+    assert direct == pytest.approx(bisected, abs=2e-10)
+    assert jump(direct - 1e-10) * jump(direct + 1e-10) < 0.0  # the jump itself, to 1e-10 R
+    assert len(calls) <= 4 < n_bisected
+
+
 def test_wilson_interval_coverage_on_a_fixed_seed() -> None:
     """The 95 % Wilson interval covers the true share in ~95 % of repeated experiments.
 

@@ -68,7 +68,7 @@ from hovertop.dynamics import (
     initial_state,
 )
 from hovertop.equilibrium import equilibrium_heights, lift
-from hovertop.errors import InvalidParameterError, NoEquilibriumError
+from hovertop.errors import HovertopError, InvalidParameterError, NoEquilibriumError
 from hovertop.fastpath import compiled_energy, compiled_field, fly, loop_table
 from hovertop.fields.base import AxisymmetricSource, FieldSource
 from hovertop.region import FixedInertia, height_windows
@@ -502,6 +502,17 @@ def _margin_at(
     return min(crit.margin, crit.vertical_margin)
 
 
+def _stop_above_hover(
+    source: AxisymmetricSource, shape: Top | FixedInertia, h: float, v: float, t_react: float
+) -> float:
+    """plate_stop - h of the criterion for the mass hovering at h, R: where it changes sign the
+    vertical margin jumps by m v^2/2 (the top then rests on the plate and leaves at h with the
+    plate's speed)."""
+    mass = float(lift(source, [h], _moment(shape))[0])
+    top = Top(mass=mass, I1=1.0, I3=1.0, moment=_moment(shape))
+    return release_height(source, top, h) + v * t_react - h
+
+
 def _moment(shape: Top | FixedInertia) -> float:
     return float(shape.top.moment if isinstance(shape, FixedInertia) else shape.moment)
 
@@ -547,14 +558,17 @@ def launch_mass_window(
             known[key] = _margin_at(source, shape, key, v, t_react)
         return known[key]
 
+    def jump(x: float) -> float:
+        return _stop_above_hover(source, shape, x, v, t_react)
+
     heights: list[tuple[float, float]] = []
     for w in height_windows(source, shape):
         span = w.upper - w.lower
         grid = np.linspace(w.lower + 1e-6 * span, w.upper - 1e-6 * span, n_scan)
         inside = np.array([margin(float(x)) for x in grid]) > 0
         for k, j in runs(inside):
-            a = float(grid[k]) if k == 0 else _edge(margin, grid[k - 1], grid[k])
-            b = float(grid[j]) if j == grid.size - 1 else _edge(margin, grid[j + 1], grid[j])
+            a = float(grid[k]) if k == 0 else _edge(margin, grid[k - 1], grid[k], jump)
+            b = float(grid[j]) if j == grid.size - 1 else _edge(margin, grid[j + 1], grid[j], jump)
             heights.append((a, b))
     if not heights:
         raise NoEquilibriumError(
@@ -571,14 +585,45 @@ def launch_mass_window(
     )
 
 
-def _edge(margin: Callable[[float], float], outside: float, inside: float) -> float:
+#: Half-width (R) of the bracket put round the jump of the margin (below the edges' 1e-10).
+_JUMP_HALF_WIDTH = 4e-11
+
+
+def _edge(
+    margin: Callable[[float], float],
+    outside: float,
+    inside: float,
+    jump: Callable[[float], float] | None = None,
+) -> float:
     """Height between ``outside`` (margin <= 0) and ``inside`` (> 0) where the margin is 0.
 
     brentq where the margin is finite at both ends; bisection on its sign where it is -inf
     (no saddle: the adiabatic trap is open) until it is finite, to 1e-10 R
-    (:func:`hovertop.scan.refine_root`).
+    (:func:`hovertop.scan.refine_root`). ``jump``, where given, is a smooth function whose
+    sign change is a jump of the margin (:func:`_stop_above_hover`): if it changes sign in
+    the bracket, its root (cheap, to 1e-13 R) splits the bracket into two smooth pieces, and
+    two margins +-4e-11 R round it tell whether the edge is the jump itself (as brentq would
+    find it, by bisection, in ~40 margins) or a root in one of the pieces.
     """
-    return refine_root(margin, float(outside), float(inside), xtol=1e-10)
+    outside, inside = float(outside), float(inside)
+    if jump is not None:
+        try:
+            j_out, j_in = jump(outside), jump(inside)
+        except HovertopError:
+            j_out = j_in = math.nan
+        if (j_out < 0.0 < j_in) or (j_in < 0.0 < j_out):
+            at = refine_root(jump, outside, inside, xtol=1e-13, fa=j_out, fb=j_in)
+            step = math.copysign(_JUMP_HALF_WIDTH, inside - outside)
+            near_out, near_in = at - step, at + step
+            m_out, m_in = margin(near_out), margin(near_in)
+            if m_out <= 0.0 < m_in:
+                return at
+            if m_in <= 0.0:  # the edge lies beyond the jump, in the inside piece
+                return refine_root(margin, near_in, inside, xtol=1e-10, fa=m_in, fb=margin(inside))
+            return refine_root(  # m_out > 0: the edge lies in the outside piece
+                margin, outside, near_out, xtol=1e-10, fa=margin(outside), fb=m_out
+            )
+    return refine_root(margin, outside, inside, xtol=1e-10)
 
 
 # --------------------------------------------------------------------------------------------
