@@ -1864,9 +1864,12 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     if launch_study is not None:
         say(
             "gentle launch from a rising plate"
-            + (": done in a worker process meanwhile" if launch_study.forked else "")
+            + (" (in a worker process, meanwhile)" if launch_study.forked else "")
         )
-        doc.update(launch_study.result())
+        # its two keys hold their place; the values are collected at the end
+        doc["launch_mass_window_g"] = doc["launch"] = None
+        if not launch_study.forked:
+            doc.update(launch_study.result())
     else:
         doc["launch_mass_window_g"] = None
         doc["launch"] = {"note": "not computed ([analysis] launch = false)"}
@@ -1889,9 +1892,9 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     if tilt_study is not None:
         say(
             "base tilt that closes the mass window (every equilibrium branch; under a minute)"
-            + (": done in a worker process meanwhile" if tilt_study.forked else "")
+            + (" (in a worker process, meanwhile)" if tilt_study.forked else "")
         )
-        doc["tilt"] = tilt_study.result()
+        doc["tilt"] = None if tilt_study.forked else tilt_study.result()
     if not design.axisymmetric and hover["windows_rad_s"]:
         say("full-model linearisation of the non-axisymmetric base")
         from hovertop.dynamics import System
@@ -1917,6 +1920,10 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
         doc["reference"] = dict(design.reference)
     say("air: spin-down and hover time")
     air_keys, spin_curve = _air_report(design, hover)
+    if launch_study is not None:
+        doc.update(launch_study.result())  # waits for the worker, if it is still at work
+    if tilt_study is not None:
+        doc["tilt"] = tilt_study.result()
     air_keys["air"]["window_model"] = "point dipole on the axis (spin_window_rpm)"
     full_model = doc.get("full_model")
     fm = doc.get("finite_magnet")
