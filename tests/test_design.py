@@ -699,3 +699,48 @@ def test_friction_growth_time_matches_the_damped_secular_equation():
     assert max(rates) > 0  # GST Sec. 4: with friction the hover is unstable
     assert growth_time == pytest.approx(1.0 / (max(rates) * w0), rel=1e-4)
     assert growth_time > doc["hover_time_s"]  # air drag: the spin falls out long before
+
+
+@pytest.mark.parametrize("example", ["levitron_simon", "paper_loop_10cm"])
+def test_studies_in_worker_processes_change_no_number(example: str) -> None:
+    """With a second core free, the launch, temperature and tilt studies run in forked
+    workers (hovertop.forked) while the main process does the rest; the report is the same
+    to the bit and in the same key order as one process computes it (here: a fresh Python,
+    which forks, against this process with a thread alive, which does not). Levitron has the
+    tilt study, the scaled paper loop the launch and temperature ones."""
+    import multiprocessing
+    import subprocess
+    import sys
+    import threading
+
+    from hovertop.forked import usable_cpus
+
+    if "fork" not in multiprocessing.get_all_start_methods() or usable_cpus() < 2:
+        pytest.skip("no fork, or one CPU: nothing is forked")
+    path = EXAMPLES / f"{example}.toml"
+    code = (
+        "import json, sys\n"
+        "from hovertop.design import analyse, load_design\n"
+        "said = []\n"
+        f"report = analyse(load_design({str(path)!r}), progress=said.append)\n"
+        "print(json.dumps([said, report.doc], default=repr))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    said_there, doc_there = json.loads(done.stdout)
+    assert any("in a worker process" in m for m in said_there), said_there
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        said_here: list[str] = []
+        doc_here = analyse(load_design(path), progress=said_here.append).doc
+    finally:
+        stop.set()
+        other.join()
+    assert not any("in a worker process" in m for m in said_here), said_here
+    here = json.loads(json.dumps(doc_here, default=repr))
+    assert list(doc_there) == list(here)  # key order: the report reads the same
+    assert json.dumps(doc_there) == json.dumps(here)

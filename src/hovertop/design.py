@@ -1813,8 +1813,10 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
         studies["tilt"] = (_tilt_report, (hover, to_g))
     if design.launch:
         studies["launch"] = (_launch_window, (design, hover, shape))
+    studies["temperature"] = (_temperature_report, (design, hover))
     started = dict(zip(studies, Background.together(list(studies.values())), strict=True))
     tilt_study, launch_study = started.get("tilt"), started.get("launch")
+    temperature_study = started["temperature"]
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
@@ -1873,12 +1875,10 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     else:
         doc["launch_mass_window_g"] = None
         doc["launch"] = {"note": "not computed ([analysis] launch = false)"}
-    say("temperature")
-    doc["temperature"] = _temperature(design, hover)
-    doc["temperature_margin_K"] = {
-        "warmer": temperature_margin(design, +1.0) if hover["windows_rad_s"] else None,
-        "cooler": temperature_margin(design, -1.0) if hover["windows_rad_s"] else None,
-    }
+    say("temperature" + (" (in a worker process, meanwhile)" if temperature_study.forked else ""))
+    doc["temperature"] = doc["temperature_margin_K"] = None  # collected at the end
+    if not temperature_study.forked:
+        doc.update(temperature_study.result())
     say("finite-size top magnet")
     doc.update(finite_size_report(design, hover))  # finite_magnet, and finite_size (summary)
     if design.tilt and not hover["windows_rad_s"]:
@@ -1920,8 +1920,9 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
         doc["reference"] = dict(design.reference)
     say("air: spin-down and hover time")
     air_keys, spin_curve = _air_report(design, hover)
+    doc.update(temperature_study.result())  # waits for the worker, if it is still at work
     if launch_study is not None:
-        doc.update(launch_study.result())  # waits for the worker, if it is still at work
+        doc.update(launch_study.result())
     if tilt_study is not None:
         doc["tilt"] = tilt_study.result()
     air_keys["air"]["window_model"] = "point dipole on the axis (spin_window_rpm)"
@@ -1952,6 +1953,18 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
         doc=doc,
         figures={"hover": hover, "mass_window": mw, "scales": s, "spin_down": spin_curve},
     )
+
+
+def _temperature_report(design: Design, hover: dict[str, Any]) -> dict[str, Any]:
+    """The report's ``temperature`` (hover and windows at other temperatures) and
+    ``temperature_margin_K`` (how far warmer and cooler the top still hovers, K) sections."""
+    return {
+        "temperature": _temperature(design, hover),
+        "temperature_margin_K": {
+            "warmer": temperature_margin(design, +1.0) if hover["windows_rad_s"] else None,
+            "cooler": temperature_margin(design, -1.0) if hover["windows_rad_s"] else None,
+        },
+    }
 
 
 def _tilt_report(hover: dict[str, Any], to_g: float) -> dict[str, Any]:
