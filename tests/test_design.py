@@ -702,7 +702,7 @@ def test_friction_growth_time_matches_the_damped_secular_equation():
 
 
 @pytest.mark.parametrize("example", ["levitron_simon", "paper_loop_10cm"])
-def test_studies_in_worker_processes_change_no_number(example: str) -> None:
+def test_studies_in_worker_processes_change_no_number(example: str, another_thread) -> None:
     """With a second core free, the launch, temperature and tilt studies run in forked
     workers (hovertop.forked) while the main process does the rest; the report is the same
     to the bit and in the same key order as one process computes it (here: a fresh Python,
@@ -711,7 +711,6 @@ def test_studies_in_worker_processes_change_no_number(example: str) -> None:
     import multiprocessing
     import subprocess
     import sys
-    import threading
 
     from hovertop.forked import usable_cpus
 
@@ -731,15 +730,8 @@ def test_studies_in_worker_processes_change_no_number(example: str) -> None:
     assert done.returncode == 0, done.stderr
     said_there, doc_there = json.loads(done.stdout)
     assert any("in a worker process" in m for m in said_there), said_there
-    stop = threading.Event()
-    other = threading.Thread(target=stop.wait)
-    other.start()
-    try:
-        said_here: list[str] = []
-        doc_here = analyse(load_design(path), progress=said_here.append).doc
-    finally:
-        stop.set()
-        other.join()
+    said_here: list[str] = []
+    doc_here = analyse(load_design(path), progress=said_here.append).doc
     assert not any("in a worker process" in m for m in said_here), said_here
     here = json.loads(json.dumps(doc_here, default=repr))
     assert list(doc_there) == list(here)  # key order: the report reads the same

@@ -9,7 +9,6 @@ from __future__ import annotations
 import multiprocessing
 import subprocess
 import sys
-import threading
 
 import pytest
 
@@ -70,19 +69,12 @@ def test_an_exception_in_the_worker_is_raised_by_result() -> None:
     assert out == ["True", "ValueError"]
 
 
-def test_no_fork_while_another_thread_runs() -> None:
+def test_no_fork_while_another_thread_runs(another_thread) -> None:
     """A second thread makes forking unsafe: the call runs here, with the same value."""
-    stop = threading.Event()
-    other = threading.Thread(target=stop.wait)
-    other.start()
-    try:
-        assert not fork_safe()
-        job = Background(sum, [1, 2, 3])
-        assert not job.forked
-        assert job.result() == 6
-    finally:
-        stop.set()
-        other.join()
+    assert not fork_safe()
+    job = Background(sum, [1, 2, 3])
+    assert not job.forked
+    assert job.result() == 6
 
 
 def test_disabled_runs_here() -> None:

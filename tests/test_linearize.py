@@ -179,7 +179,7 @@ def test_a_mass_cap_at_the_level_lift_closes_the_window_too_early():
     assert cut.mass_min == free.mass_min
 
 
-def test_tilt_scan_on_two_cores_is_the_same_scan():
+def test_tilt_scan_on_two_cores_is_the_same_scan(another_thread):
     """tilt_scan hands the second half of the tilts to a forked worker (hovertop.forked) when
     a second core is free: the rows, their order and the progress calls are exactly those of
     one process (here: a fresh Python, which forks, against this process with a thread alive,
@@ -187,7 +187,6 @@ def test_tilt_scan_on_two_cores_is_the_same_scan():
     import multiprocessing
     import subprocess
     import sys
-    import threading
 
     from hovertop.forked import usable_cpus
 
@@ -217,22 +216,15 @@ def test_tilt_scan_on_two_cores_is_the_same_scan():
     )
     assert done.returncode == 0, done.stderr
     there = done.stdout.splitlines()
-    stop = threading.Event()
-    other = threading.Thread(target=stop.wait)
-    other.start()
-    try:
-        calls: list[tuple[int, int, float]] = []
-        rows = tilt_scan(
-            LOOP,
-            SHAPE,
-            12.0,
-            tilts,
-            n_scan=12,
-            progress=lambda i, n, r: calls.append((i, n, r.tilt_deg)),
-        )
-    finally:
-        stop.set()
-        other.join()
+    calls: list[tuple[int, int, float]] = []
+    rows = tilt_scan(
+        LOOP,
+        SHAPE,
+        12.0,
+        tilts,
+        n_scan=12,
+        progress=lambda i, n, r: calls.append((i, n, r.tilt_deg)),
+    )
     here = [
         (r.tilt_deg, r.mass_min.hex(), r.mass_max.hex(), r.lower_kind, r.upper_kind) for r in rows
     ]

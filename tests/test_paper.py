@@ -396,22 +396,14 @@ def test_a_worker_that_dies_loses_no_figure(tmp_path) -> None:
     assert any("its worker process stopped; drawn here" in m for m in said), said
 
 
-def test_no_fork_while_other_threads_run(tmp_path, monkeypatch) -> None:
+def test_no_fork_while_other_threads_run(tmp_path, monkeypatch, another_thread) -> None:
     """With another thread alive the figures are drawn in this process, and it says why."""
-    import threading
 
     from hovertop import paper
 
     monkeypatch.setattr(paper, "paper_rows", lambda loop: [])
-    stop = threading.Event()
-    other = threading.Thread(target=stop.wait)
-    other.start()
-    try:
-        said: list[str] = []
-        report = paper.reproduce(tmp_path, progress=said.append, workers=3)
-    finally:
-        stop.set()
-        other.join()
+    said: list[str] = []
+    report = paper.reproduce(tmp_path, progress=said.append, workers=3)
     assert [p.name for p in report.files] == FIGURE_FILES
     assert any("other threads run in this process" in m for m in said), said
     assert not any("worker processes" in m for m in said), said
