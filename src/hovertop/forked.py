@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import itertools
 import multiprocessing
-import os
 import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Generic, TypeVar, cast
+
+from hovertop.executors import default_workers as usable_cpus  # the CPUs this process may use
 
 __all__ = ["Background", "fork_safe", "usable_cpus"]
 
@@ -38,14 +39,6 @@ def fork_safe() -> bool:
         and threading.active_count() == 1
         and not multiprocessing.current_process().daemon
     )
-
-
-def usable_cpus() -> int:
-    """CPUs this process may run on (its affinity mask where the OS has one)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
 
 
 class Background(Generic[T]):
