@@ -1,7 +1,5 @@
 """``python -m hovertop`` runs the command-line interface."""
 
-import sys
+from hovertop.cli import console_main
 
-from hovertop.cli import main
-
-sys.exit(main())
+console_main()

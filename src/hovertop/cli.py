@@ -38,7 +38,7 @@ from hovertop.errors import (
     VerticallyUnstableError,
 )
 
-__all__ = ["build_parser", "main"]
+__all__ = ["build_parser", "console_main", "exit_now", "main"]
 
 #: Longest error message printed (characters); longer ones are cut with an ellipsis.
 _MAX_MESSAGE = 400
@@ -3079,6 +3079,37 @@ def main(argv: Sequence[str] | None = None) -> int:
         _end_progress_line()
 
 
+def exit_now(status: int) -> NoReturn:
+    """End the process with ``status`` as the interpreter's exit would, without its teardown.
+
+    At exit, Python deletes every loaded module object by object; after numpy, scipy and
+    numba that takes 0.2-0.5 s on the project's 2-core machine, for a process that is ending
+    anyway (a tenth to a sixth of a ``design`` command). So when no other non-daemon thread
+    is left to join, this runs what the exit would run, in its order, and stops there: the
+    :mod:`atexit` handlers (``multiprocessing`` joins its children, temporary folders are
+    removed, logging is flushed; ``atexit._run_exitfuncs`` is the interpreter's own hook for
+    them, not in the documented API but present since Python 2), then stdout and stderr are
+    flushed and :func:`os._exit` ends the process. With another thread still running, the
+    normal exit (which joins it first) is taken instead.
+
+    Parameters
+    ----------
+    status : int
+        The exit status (0 success; see the module docstring for the others).
+    """
+    import atexit
+    import threading
+
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    if others:
+        sys.exit(status)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed pipe: the status still holds
+            stream.flush()
+    os._exit(status)
+
+
 def console_main() -> NoReturn:  # pragma: no cover - thin wrapper for the entry point
-    """Entry point that exits with :func:`main`'s status."""
-    sys.exit(main())
+    """Entry point that exits with :func:`main`'s status (:func:`exit_now`)."""
+    exit_now(main())

@@ -1,0 +1,115 @@
+"""The command's exit (``hovertop.cli.exit_now``): it skips the interpreter's teardown, and
+must lose nothing that the normal exit would keep: buffered output, the atexit handlers, a
+thread still at work, the exit status. Each case runs in a fresh Python (the real exit)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _run(code: str, tmp_path: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+
+
+def test_buffered_output_atexit_handlers_and_status_survive(tmp_path: Path) -> None:
+    # 200 kB on a pipe is far beyond any stdio buffer: all of it must arrive, after the
+    # handler that atexit would run, with the status given
+    done = _run(
+        """
+        import atexit, sys
+        from hovertop.cli import exit_now
+        atexit.register(lambda: print("handler ran", file=sys.stderr))
+        sys.stdout.write("x" * 200_000)
+        sys.stderr.write("partial line, no newline")
+        exit_now(3)
+        """,
+        tmp_path,
+    )
+    assert done.returncode == 3
+    assert done.stdout == "x" * 200_000
+    assert done.stderr == "partial line, no newlinehandler ran\n"
+
+
+def test_a_running_thread_is_joined_first(tmp_path: Path) -> None:
+    # a non-daemon thread still at work: the normal exit waits for it, so must this one
+    marker = tmp_path / "thread_finished"
+    done = _run(
+        f"""
+        import threading, time
+        from pathlib import Path
+        from hovertop.cli import exit_now
+        def work():
+            time.sleep(0.5)
+            Path({str(marker)!r}).write_text("done")
+        threading.Thread(target=work).start()
+        exit_now(0)
+        """,
+        tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert marker.read_text() == "done"
+
+
+def test_forked_children_and_temporary_folders_are_cleaned_up(tmp_path: Path) -> None:
+    # multiprocessing joins its children and weakref.finalize removes a TemporaryDirectory in
+    # atexit handlers: both must still happen
+    done = _run(
+        """
+        import multiprocessing, tempfile, time
+        from hovertop.cli import exit_now
+        folder = tempfile.TemporaryDirectory(dir=".")
+        print(folder.name, flush=True)
+        child = multiprocessing.get_context("fork").Process(target=time.sleep, args=(0.3,))
+        child.start()
+        exit_now(0)
+        """,
+        tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert not (tmp_path / done.stdout.strip()).exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_command_line_through_a_pipe(tmp_path: Path) -> None:
+    # the real entry point: the JSON of a command arrives whole, and a usage error keeps its
+    # status (2) and message
+    ok = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "hovertop",
+            "window",
+            "--height",
+            "0.55",
+            "--top-radius",
+            "0.25",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["height"] == 0.55
+    bad = subprocess.run(
+        [sys.executable, "-m", "hovertop", "window", "--height", "-1", "--top-radius", "0.25"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert bad.returncode == 2
+    assert "--height" in bad.stderr
