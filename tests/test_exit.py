@@ -8,6 +8,7 @@ import json
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -113,3 +114,31 @@ def test_the_command_line_through_a_pipe(tmp_path: Path) -> None:
     )
     assert bad.returncode == 2
     assert "--height" in bad.stderr
+
+
+def test_no_forked_worker_outlives_the_command(tmp_path: Path) -> None:
+    # hovertop.forked's pool workers, still at work when the command ends, must be gone once
+    # the process has ended (an orphan would wait for work for ever): each is reaped, or a
+    # zombie awaiting its reaper. Each worker writes its pid first, then works 0.3 s.
+    done = _run(
+        """
+        import os, time
+        from pathlib import Path
+        from hovertop.cli import exit_now
+        from hovertop.forked import Background
+        def work(i):
+            Path(f"worker{i}").write_text(str(os.getpid()))
+            time.sleep(0.3)
+        Background.together([(work, (0,)), (work, (1,))])
+        exit_now(0)
+        """,
+        tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    time.sleep(0.5)  # the workers' 0.3 s are over: nothing may be left running
+    markers = sorted(tmp_path.glob("worker*"))
+    assert len(markers) == 2  # both ran in workers (a 2-CPU machine; CI has two)
+    for marker in markers:
+        stat = Path(f"/proc/{int(marker.read_text())}/stat")
+        if stat.exists():
+            assert stat.read_text().rsplit(")", 1)[1].split()[0] == "Z", f"{marker.name} alive"
