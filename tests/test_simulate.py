@@ -394,6 +394,43 @@ def test_cli_tilt_json(capsys):
     assert doc["closing_mass"] > tilted["mass_max"] > LEVEL_LIFT
 
 
+def test_cli_tilt_with_a_worker_is_the_same_report(capsys, another_thread):
+    """``hovertop tilt`` searches the closing tilt in a forked worker while it scans the
+    tilts: a fresh Python (which forks) prints the same JSON, to the last digit, as this
+    process with a thread alive (which computes everything itself), and the same progress
+    lines but for the worker's note. Exact: the same computation in another process."""
+    import multiprocessing
+    import subprocess
+    import sys
+
+    from hovertop.forked import usable_cpus
+
+    if "fork" not in multiprocessing.get_all_start_methods() or usable_cpus() < 2:
+        pytest.skip("no fork, or one CPU: nothing is forked")
+    argv = ["tilt", "--spin", "12", "--top-radius", "0.25", "--tilts-deg", "0,0.3,0.6", "--json"]
+    done = subprocess.run(
+        [sys.executable, "-m", "hovertop", *argv],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert main(argv) == 0
+    here = capsys.readouterr()
+    assert json.loads(done.stdout) == json.loads(here.out), (done.stdout, here.out)
+    assert "searching the closing tilt (in a worker process, meanwhile)" in done.stderr, done.stderr
+    assert done.stderr.replace(" (in a worker process, meanwhile)", "") == here.err, (
+        done.stderr,
+        here.err,
+    )
+    assert [line.split(":")[0] for line in here.err.splitlines()][:3] == [
+        "[hovertop tilt] 1/3",
+        "[hovertop tilt] 2/3",
+        "[hovertop tilt] 3/3",
+    ]
+
+
 def test_cli_tilt_without_a_window_says_so(capsys):
     """Spin 3 is below every spin window of the loop (Omega_min > 7 at all heights, Fig. 4)."""
     code = main(["tilt", "--spin", "3", "--top-radius", "0.25", "--tilts-deg", "0", "--json"])

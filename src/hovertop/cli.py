@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import io
 import json
 import math
@@ -1292,6 +1293,7 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
 
     from hovertop._validation import require_real
     from hovertop.fields.loop import CurrentLoop
+    from hovertop.forked import Background
     from hovertop.linearize import closing_tilt_analysis, default_search_region, tilt_scan
     from hovertop.top import Top
 
@@ -1330,9 +1332,30 @@ def _cmd_tilt(args: argparse.Namespace) -> int:
         )
 
     region = default_search_region(loop, shape, fixed)  # one search region for both studies
-    rows = tilt_scan(loop, shape, spin, tilts, fixed_inertia=fixed, progress=report, region=region)
-    print("[hovertop tilt] searching the closing tilt ...", file=sys.stderr, flush=True)
-    closing = closing_tilt_analysis(loop, shape, spin, fixed_inertia=fixed, region=region)
+    # the closing-tilt search (two thirds of the work) does not need the scan: once the first
+    # row has loaded numba's kernels here, a forked worker, which inherits them, searches
+    # while this process scans the other tilts (hovertop.forked; a worker forked before
+    # would load numba again, half a second, for a third of the work)
+    rows = tilt_scan(loop, shape, spin, tilts[:1], fixed_inertia=fixed, region=region)
+    report(1, len(tilts), rows[0])
+    (search,) = Background.together(
+        [
+            (
+                functools.partial(closing_tilt_analysis, fixed_inertia=fixed, region=region),
+                (loop, shape, spin),
+            )
+        ]
+    )
+
+    def report_rest(i: int, _n: int, row: Any) -> None:
+        report(i + 1, len(tilts), row)
+
+    rows += tilt_scan(
+        loop, shape, spin, tilts[1:], fixed_inertia=fixed, progress=report_rest, region=region
+    )
+    meanwhile = " (in a worker process, meanwhile)" if search.forked else ""
+    print(f"[hovertop tilt] searching the closing tilt{meanwhile} ...", file=sys.stderr, flush=True)
+    closing = search.result()
 
     def interval_doc(iv: Any) -> dict[str, Any]:
         return {
@@ -3084,13 +3107,18 @@ def exit_now(status: int) -> NoReturn:
 
     At exit, Python deletes every loaded module object by object; after numpy, scipy and
     numba that takes 0.2-0.5 s on the project's 2-core machine, for a process that is ending
-    anyway (a tenth to a sixth of a ``design`` command). So when no other non-daemon thread
-    is left to join, this runs what the exit would run, in its order, and stops there: the
-    :mod:`atexit` handlers (``multiprocessing`` joins its children, temporary folders are
-    removed, logging is flushed; ``atexit._run_exitfuncs`` is the interpreter's own hook for
-    them, not in the documented API but present since Python 2), then stdout and stderr are
-    flushed and :func:`os._exit` ends the process. With another thread still running, the
-    normal exit (which joins it first) is taken instead.
+    anyway (a tenth to a sixth of a ``design`` command). So this does what the exit does, in
+    its order, and stops before the teardown:
+
+    1. ``threading._shutdown()``: the threading exit hooks (``concurrent.futures`` wakes its
+       pools' manager threads), then every non-daemon thread is joined;
+    2. the :mod:`atexit` handlers (``multiprocessing`` joins its children, temporary folders
+       are removed, logging is flushed);
+    3. stdout and stderr are flushed, and :func:`os._exit` ends the process.
+
+    Steps 1 and 2 call the two hooks that the interpreter itself calls by name at exit
+    (``threading._shutdown`` and ``atexit._run_exitfuncs``; not in the documented API, but
+    present in every CPython 3); where either is missing, the normal exit is taken.
 
     Parameters
     ----------
@@ -3100,10 +3128,12 @@ def exit_now(status: int) -> NoReturn:
     import atexit
     import threading
 
-    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
-    if others:
+    join_threads = getattr(threading, "_shutdown", None)
+    run_exit_handlers = getattr(atexit, "_run_exitfuncs", None)
+    if not callable(join_threads) or not callable(run_exit_handlers):
         sys.exit(status)
-    atexit._run_exitfuncs()
+    join_threads()
+    run_exit_handlers()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):  # a closed pipe: the status still holds
             stream.flush()
