@@ -701,13 +701,14 @@ def test_friction_growth_time_matches_the_damped_secular_equation():
     assert growth_time > doc["hover_time_s"]  # air drag: the spin falls out long before
 
 
-@pytest.mark.parametrize("example", ["levitron_simon", "paper_loop_10cm"])
+@pytest.mark.parametrize("example", ["levitron_simon", "paper_loop_10cm", "ferrite_ring"])
 def test_studies_in_worker_processes_change_no_number(example: str, another_thread) -> None:
-    """With a second core free, the launch, temperature and tilt studies run in forked
-    workers (hovertop.forked) while the main process does the rest; the report is the same
-    to the bit and in the same key order as one process computes it (here: a fresh Python,
-    which forks, against this process with a thread alive, which does not). Levitron has the
-    tilt study, the scaled paper loop the launch and temperature ones."""
+    """With a second core free, the launch, temperature, finite-magnet and tilt studies run
+    in forked workers (hovertop.forked) while the main process does the rest; the report is
+    the same to the bit and in the same key order as one process computes it (here: a fresh
+    Python, which forks, against this process with a thread alive, which does not). Levitron
+    has the tilt study, the scaled paper loop the launch and temperature ones, the ferrite
+    ring the finite magnet."""
     import multiprocessing
     import subprocess
     import sys

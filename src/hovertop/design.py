@@ -1804,19 +1804,22 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     s: Scales = hover["scales"]
     w0 = s.factor(Quantity.FREQUENCY)
     to_g = grams_per_m0(s)
-    # the tilted-base study and the launch (each a third of the analysis) share nothing with
-    # the rest but the hover: on a second core they run in forked workers meanwhile
-    # (hovertop.forked), and their sections land where they always did
+    # the tilted-base study, the finite magnet, the launch and the temperature study (each up
+    # to a third of the analysis) share nothing with the rest but the hover: on a second core
+    # they run in forked workers meanwhile (hovertop.forked), and their sections land where
+    # they always did
     shape = FixedInertia(hover["top"])
     studies: dict[str, tuple[Callable[..., dict[str, Any]], tuple[object, ...]]] = {}
     if design.tilt and hover["windows_rad_s"]:
         studies["tilt"] = (_tilt_report, (hover, to_g))
+    if design.top_magnet is not None and design.axisymmetric:  # the quadrature: a third
+        studies["finite"] = (finite_size_report, (design, hover))
     if design.launch:
         studies["launch"] = (_launch_window, (design, hover, shape))
     studies["temperature"] = (_temperature_report, (design, hover))
     started = dict(zip(studies, Background.together(list(studies.values())), strict=True))
     tilt_study, launch_study = started.get("tilt"), started.get("launch")
-    temperature_study = started["temperature"]
+    temperature_study, finite_study = started["temperature"], started.get("finite")
     doc: dict[str, Any] = {
         "name": design.name,
         "base": design.base_description,
@@ -1879,8 +1882,15 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     doc["temperature"] = doc["temperature_margin_K"] = None  # collected at the end
     if not temperature_study.forked:
         doc.update(temperature_study.result())
-    say("finite-size top magnet")
-    doc.update(finite_size_report(design, hover))  # finite_magnet, and finite_size (summary)
+    say(
+        "finite-size top magnet"
+        + (" (in a worker process, meanwhile)" if finite_study and finite_study.forked else "")
+    )
+    doc["finite_magnet"] = doc["finite_size"] = None  # the summary; collected at the end
+    if finite_study is None or not finite_study.forked:
+        doc.update(
+            finite_size_report(design, hover) if finite_study is None else finite_study.result()
+        )
     if design.tilt and not hover["windows_rad_s"]:
         doc["tilt"] = {
             "closing_tilt_deg": None,
@@ -1921,6 +1931,8 @@ def _analyse(design: Design, progress: Callable[[str], None] | None) -> DesignRe
     say("air: spin-down and hover time")
     air_keys, spin_curve = _air_report(design, hover)
     doc.update(temperature_study.result())  # waits for the worker, if it is still at work
+    if finite_study is not None:
+        doc.update(finite_study.result())  # finite_magnet, and finite_size (summary)
     if launch_study is not None:
         doc.update(launch_study.result())
     if tilt_study is not None:
