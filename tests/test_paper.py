@@ -373,8 +373,14 @@ def test_figures_drawn_by_workers_are_those_drawn_here(tmp_path) -> None:
 
     if "fork" not in __import__("multiprocessing").get_all_start_methods():
         pytest.skip("no fork on this platform: the figures are always drawn in the process")
+    from hovertop.forked import usable_cpus
+
     said, names = _reproduce_in_a_fresh_process(tmp_path / "workers", 3)
-    assert any("in 3 worker processes" in m for m in said), said
+    started = min(3, usable_cpus())  # the message counts the workers started, not those asked
+    if started > 1:
+        assert any(f"in {started} worker processes" in m for m in said), said
+    else:
+        assert any("one CPU usable" in m for m in said), said
     here = paper.reproduce(tmp_path / "here", workers=1, progress=None)
     assert [p.name for p in here.files] == names == FIGURE_FILES
     ours, theirs = _content(tmp_path / "here", names), _content(tmp_path / "workers", names)

@@ -509,7 +509,8 @@ def reproduce(
     workers : int, optional
         Processes that draw the figures while this one computes the table: 1 draws them
         here, after the table; the default is :func:`default_workers` (one per figure, at
-        most the usable CPUs). Workers are forked (POSIX); where forking is not available, or
+        most the usable CPUs; a larger number starts no more than that, and ``progress``
+        says so). Workers are forked (POSIX); where forking is not available, or
         not safe because other threads run in this process, the figures are drawn here (and
         ``progress`` says so). The files and numbers do not depend on it.
 
@@ -534,8 +535,10 @@ def reproduce(
         return PaperReport(rows=paper_rows(loop), files=[])
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    workers = min(workers, MAX_WORKERS)
+    asked, workers = workers, min(workers, MAX_WORKERS, usable_cpus())
     done: dict[int, list[Path]] = {}
+    if asked > 1 and workers < 2:
+        say("one CPU usable: drawing the figures here, after the numbers")
     if workers > 1 and not fork_safe():
         say(
             "other threads run in this process (forking it could deadlock a worker): "
@@ -543,7 +546,12 @@ def reproduce(
         )
         workers = 1
     if workers > 1:
-        say(f"drawing Figs. 2-5 in {workers} worker processes while computing the numbers")
+        capped = (
+            f" ({asked} asked; {MAX_WORKERS} figure jobs, {usable_cpus()} usable CPUs)"
+            if workers < asked
+            else ""
+        )
+        say(f"drawing Figs. 2-5 in {workers} worker processes{capped} while computing the numbers")
         drawing = Background.together(
             [(_draw, (job, out, loop)) for job in _LONGEST_FIRST], workers=workers
         )
