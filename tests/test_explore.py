@@ -153,6 +153,26 @@ def test_fly_on_the_fast_path_completes_inside_the_window() -> None:
     assert traj.energy_drift < 1e-8
 
 
+def test_fly_over_a_ring_magnet_flies_the_ring_itself(ring: Design) -> None:
+    """The fast path takes every axisymmetric base, so the design view's flight is over the
+    ferrite ring itself, not over the loop with its B, B', B'' at the hover: the energy of
+    the flight, computed with the ring's own field (hovertop.dynamics.energy, the reference
+    formulation), holds to the splitting's ~1e-12; flown over the matched loop and measured
+    in the ring's field it would wander by ~1e-7 (the fields differ at third order in the
+    0.01 R kick), so 1e-9 tells the two apart with room on both sides."""
+    from hovertop.dynamics import System, energy
+    from hovertop.units import Quantity
+
+    hover = design_view(ring).hover
+    lo, hi = hover["windows_rad_s"][0]
+    spin = 0.5 * (lo + hi) / hover["scales"].factor(Quantity.FREQUENCY)
+    traj, ring_radius, note = fly(hover["source"], hover["top"], hover["height"], spin)
+    assert (traj.status, note, ring_radius) == ("completed", "", 1.0)  # R = the base's size
+    real = System(hover["source"], hover["top"])
+    e = np.array([energy(y, real) for y in traj.y[::20]])
+    assert np.ptp(e) / abs(e[0]) < 1e-9
+
+
 def _view(k: int = 50) -> FlightView:
     t = np.linspace(0.0, 10.0, k)
     pos = np.c_[0.01 * np.cos(t), 0.01 * np.sin(t), 0.55 + 0.001 * np.sin(3 * t)]

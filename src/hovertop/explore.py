@@ -18,8 +18,10 @@ is computed in JavaScript. A slider move recomputes in a few milliseconds (the r
 how long); the slower exact edges (critical heights, the mass window refined by bisection, a
 design's full report) and the "fly" button's flight run in a background thread, with a busy
 note, and never block the page. A flight runs on the fast path
-(:func:`hovertop.simulate.simulate`, ``method="fast"``) and is shown as the offline 3-D
-animation of :mod:`hovertop.animation`, served by the same server.
+(:func:`hovertop.simulate.simulate`, ``method="fast"``) over the base itself (every
+axisymmetric base; a plate is flown over the current loop with its B, B', B'' at the hover,
+and the flight's note says so) and is shown as the offline 3-D animation of
+:mod:`hovertop.animation`, served by the same server.
 """
 
 from __future__ import annotations
@@ -524,12 +526,14 @@ def design_hover_time(design: Design) -> float | None:
 
 def _equivalent_loop(source: Any, height: float) -> tuple[CurrentLoop, float]:
     """The current loop (paper units) with the same H, H', H'' as ``source`` at ``height``,
-    and the height above it (R): the fast path integrates loops only."""
+    and the height above it (R): the stand-in for a base the fast path cannot take."""
     from hovertop.design import equivalent_loop
 
     if isinstance(source, CurrentLoop) and source.z0 == 0.0:
         return source, height
     f = source.axial_field(height)
+    # the match is unit-free (ratios H'/H and H''/H): given H0 and R it returns the radius in
+    # R and the centre field in H0, whatever its SI names say
     coil, h = equivalent_loop(f.H, f.dH, f.d2H)
     return CurrentLoop(radius=coil.radius_m, center_field=coil.center_field_T), h
 
@@ -539,19 +543,26 @@ def fly(
 ) -> tuple[Any, float, str]:
     """A fast-path flight from the hover at ``height`` (R) kicked by FLIGHT_KICK (R).
 
-    Returns the trajectory, the loop's radius (R) and a note on the base flown over.
+    The flight is over ``source`` itself wherever the fast path takes it (every axisymmetric
+    base: :func:`hovertop.compiled_fields.is_compilable`); any other base is flown over the
+    current loop with its H, H', H'' at ``height``, and the note says so.
+
+    Returns the trajectory, the radius of the ring that stands for the base in the picture
+    (R: a loop's own radius, else 1, the base's size in a design's units) and the note.
     """
+    from hovertop.compiled_fields import is_compilable
     from hovertop.dynamics import FlightLimits, System, initial_state
     from hovertop.linearize import full_equilibrium
     from hovertop.simulate import simulate
 
-    loop, h = _equivalent_loop(source, height)
-    note = (
-        ""
-        if loop is source
-        else " (above the current loop with the base's B, B', B'' at the hover height)"
-    )
-    system = System(loop, top, tilt_deg)
+    if is_compilable(source):
+        base, h, note = source, height, ""
+        ring = source.radius if isinstance(source, CurrentLoop) else 1.0
+    else:
+        base, h = _equivalent_loop(source, height)
+        note = " (above the current loop with the base's B, B', B'' at the hover height)"
+        ring = base.radius
+    system = System(base, top, tilt_deg)
     eq = full_equilibrium(system, None if tilt_deg else [0.0, 0.0, h])
     y0 = initial_state(
         top, eq.position + np.array([FLIGHT_KICK, 0.0, 0.0]), axis=eq.axis, spin=spin
@@ -564,7 +575,7 @@ def fly(
         limits=FlightLimits(up=1.0 if eq.axis[2] >= 0 else -1.0),
         sample_dt=FLIGHT_SAMPLE_DT,
     )
-    return traj, loop.radius, note
+    return traj, ring, note
 
 
 # --------------------------------------------------------------------------------------------
