@@ -35,6 +35,7 @@ from hovertop.region import (
     stability_region,
 )
 from hovertop.stability import (
+    compiled_kernel,
     homogeneous_minimum_spin,
     mode_frequencies,
     secular_coefficients,
@@ -291,7 +292,14 @@ def paper_rows(loop: CurrentLoop | None = None, *, with_tilt: bool = True) -> li
     ``with_tilt=False`` skips the tilted-base row (a few seconds of branch tracing and
     linearisations).
     """
-    loop = loop or CurrentLoop()
+    # the launch rows (and the tilted base) load numba anyway: the critical heights' hundred
+    # small window batches then take the compiled kernel, 0.3 s less, the same numbers to
+    # the bit here (the kernels agree to rounding: tests/test_stability.py)
+    with compiled_kernel():
+        return _rows(loop or CurrentLoop(), with_tilt)
+
+
+def _rows(loop: CurrentLoop, with_tilt: bool) -> list[PaperRow]:
     h = FIG2_HEIGHT
     top = paper_top(h, loop)
     field = loop.axial_field(h)
