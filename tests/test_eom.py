@@ -16,6 +16,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from hovertop import CurrentLoop, Top, equilibrium_mass
@@ -71,6 +73,34 @@ def test_default_coupling_is_the_point_dipole_of_eqs_3_4() -> None:
     np.testing.assert_allclose(f[3:6] * TOP.mass, n @ G + TOP.mass * np.array([0, 0, -1.0]))
     np.testing.assert_allclose(f[10:13], np.cross(n, Hv), rtol=1e-13, atol=1e-16)
     assert System(LOOP, TOP).coupling == PointDipole()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(
+        lambda v: sum(x * x for x in v) > 1e-3
+    ),
+    st.lists(st.floats(-5.0, 5.0), min_size=12, max_size=12),
+)
+def test_point_dipole_shortcut_is_the_general_coupling_to_the_bit(n, hg) -> None:
+    """The fast path's point-dipole shortcut (model.dipole_force_torque, no node arrays) and
+    the general coupling sum (model.force_torque) with the point dipole's one node give the
+    same force and torque to the last bit (same sums, same order; the zero lever adds +0.0)
+    for any axis, field and gradient; and both are Eqs. 3-4 to rounding (a third formula,
+    written here)."""
+    from hovertop.model import dipole_force_torque, force_torque
+
+    n = np.asarray(n) / np.linalg.norm(n)
+    H, G = np.asarray(hg[:3]), np.asarray(hg[3:]).reshape(3, 3)
+    params = model_params(System(LOOP, TOP))
+    nodes, weights = PointDipole().body_nodes()
+    general, shortcut = np.empty(6), np.empty(6)
+    force_torque(params, nodes, weights, *n, H[None], G[None], general)
+    dipole_force_torque(params, *n, H, G, shortcut)
+    assert np.array_equal(general + 0.0, shortcut + 0.0)  # + 0.0: -0.0 and 0.0 are one
+    mu, m = params[1], params[0]
+    np.testing.assert_allclose(shortcut[:3], mu * n @ G + m * params[4:7], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(shortcut[3:], mu * np.cross(n, H), rtol=1e-12, atol=1e-12)
 
 
 def test_offset_dipole_force_at_the_dipole_and_lever_arm_torque() -> None:

@@ -39,6 +39,7 @@ __all__ = [
     "coupling_points",
     "damping_flow",
     "derivative",
+    "dipole_force_torque",
     "drift_about_L",
     "energy",
     "force_torque",
@@ -106,6 +107,7 @@ axis = _get("axis", model.axis)
 node_lever = _get("node_lever", model.node_lever)
 coupling_points = _get("coupling_points", model.coupling_points)
 force_torque = _get("force_torque", model.force_torque)
+dipole_force_torque = _get("dipole_force_torque", model.dipole_force_torque)
 axial_rate = _get("axial_rate", model.axial_rate)
 mechanical_spin = _get("mechanical_spin", model.mechanical_spin)
 angular_velocity = _get("angular_velocity", model.angular_velocity)

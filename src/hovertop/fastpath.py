@@ -146,6 +146,7 @@ _COMPLETED, _FELL, _FLIPPED, _ESCAPED, _SPUN_DOWN = COMPLETED, FELL, FLIPPED, ES
 _model_axis = cm.axis
 _model_points = cm.coupling_points
 _model_force_torque = cm.force_torque
+_model_dipole_force_torque = cm.dipole_force_torque
 _model_energy = cm.energy
 _model_jz = cm.jz
 _model_damping_flow = cm.damping_flow
@@ -188,9 +189,25 @@ def _force_torque(
     G: FloatArray,
     ft: FloatArray,
 ) -> None:
-    """Force (Eq. 3, with gravity) into ft[0:3] and torque (Eq. 4) into ft[3:6] (hovertop.model)."""
-    _fields_at(loops, nodes, y, pts, H, G)
+    """Force (Eq. 3, with gravity) into ft[0:3] and torque (Eq. 4) into ft[3:6] (hovertop.model).
+
+    The point dipole (one node at the centre, weight 1: the default coupling) takes
+    :func:`hovertop.model.dipole_force_torque`, the same numbers without the node arrays.
+    """
     nx, ny, nz = _axis(y)
+    if (
+        nodes.shape[0] == 1
+        and nodes[0, 0] == 0.0
+        and nodes[0, 1] == 0.0
+        and nodes[0, 2] == 0.0
+        and weights[0] == 1.0
+    ):
+        h0 = H[0]
+        g0 = G[0]
+        _field_gradient(loops, y[0], y[1], y[2], h0, g0)
+        _model_dipole_force_torque(params, nx, ny, nz, h0, g0, ft)
+        return
+    _fields_at(loops, nodes, y, pts, H, G)
     _model_force_torque(params, nodes, weights, nx, ny, nz, H, G, ft)
 
 

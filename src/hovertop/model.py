@@ -81,6 +81,7 @@ __all__ = [
     "coupling_points",
     "damping_flow",
     "derivative",
+    "dipole_force_torque",
     "dissipation",
     "drift_about_L",
     "energy",
@@ -199,6 +200,34 @@ def force_torque(
     ft[3] = mu * t0
     ft[4] = mu * t1
     ft[5] = mu * t2
+
+
+def dipole_force_torque(
+    params: FloatArray,
+    nx: float,
+    ny: float,
+    nz: float,
+    H: FloatArray,
+    G: FloatArray,
+    ft: FloatArray,
+) -> None:
+    """:func:`force_torque` of the point dipole (one node at the centre, weight 1), the paper's
+    coupling: ``F_j = mu n_i dH_i/dx_j + m g_j`` (Eq. 3) into ft[0:3], ``tau = mu n x H``
+    (Eq. 4) into ft[3:6]; H (3,) and G (3, 3) at the centre of mass.
+
+    The same sums in the same order as :func:`force_torque` with that node (whose lever is
+    zero), so the two agree to the last bit; the integrator takes this one for the point
+    dipole because it needs no node arrays (a third of the fast path's time per step).
+    """
+    p = params
+    mu = p[1]
+    mass = p[0]
+    ft[0] = mu * (nx * G[0, 0] + ny * G[1, 0] + nz * G[2, 0]) + mass * p[4]
+    ft[1] = mu * (nx * G[0, 1] + ny * G[1, 1] + nz * G[2, 1]) + mass * p[5]
+    ft[2] = mu * (nx * G[0, 2] + ny * G[1, 2] + nz * G[2, 2]) + mass * p[6]
+    ft[3] = mu * (ny * H[2] - nz * H[1])
+    ft[4] = mu * (nz * H[0] - nx * H[2])
+    ft[5] = mu * (nx * H[1] - ny * H[0])
 
 
 def axial_rate(params: FloatArray, L_n: float) -> float:
