@@ -11,6 +11,8 @@ import textwrap
 import time
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -116,20 +118,29 @@ def test_the_command_line_through_a_pipe(tmp_path: Path) -> None:
     assert "--height" in bad.stderr
 
 
-def test_no_forked_worker_outlives_the_command(tmp_path: Path) -> None:
-    # hovertop.forked's pool workers, still at work when the command ends, must be gone once
-    # the process has ended (an orphan would wait for work for ever): each is reaped, or a
-    # zombie awaiting its reaper. Each worker writes its pid first, then works 0.3 s.
+@pytest.mark.parametrize(
+    "collected",
+    [False, True],
+    ids=["workers_still_at_work", "results_collected_workers_idle"],
+)
+def test_no_forked_worker_outlives_the_command(tmp_path: Path, collected: bool) -> None:
+    # hovertop.forked's pool workers must be gone once the process has ended (an orphan would
+    # wait for work for ever): each is reaped, or a zombie awaiting its reaper. Each worker
+    # writes its pid first, then works 0.3 s; the command ends either while they work, or
+    # after collecting their results, when they idle on the pool's queue (the case that
+    # leaves orphans if the exit skips joining the pool's threads: checked by mutation)
+    wait = "[job.result() for job in jobs]" if collected else "pass"
     done = _run(
-        """
+        f"""
         import os, time
         from pathlib import Path
         from hovertop.cli import exit_now
         from hovertop.forked import Background
         def work(i):
-            Path(f"worker{i}").write_text(str(os.getpid()))
+            Path(f"worker{{i}}").write_text(str(os.getpid()))
             time.sleep(0.3)
-        Background.together([(work, (0,)), (work, (1,))])
+        jobs = Background.together([(work, (0,)), (work, (1,))])
+        {wait}
         exit_now(0)
         """,
         tmp_path,

@@ -217,7 +217,8 @@ def dipole_force_torque(
 
     The same sums in the same order as :func:`force_torque` with that node (whose lever is
     zero), so the two agree to the last bit; the integrator takes this one for the point
-    dipole because it needs no node arrays (a third of the fast path's time per step).
+    dipole because it needs no node arrays (a fifth to a third of the fast path's time per
+    step, measured).
     """
     p = params
     mu = p[1]
