@@ -150,15 +150,8 @@ _model_dipole_force_torque = cm.dipole_force_torque
 _model_energy = cm.energy
 _model_jz = cm.jz
 _model_damping_flow = cm.damping_flow
-_model_free_flight = cm.free_flight
 _model_spin_about_axis = cm.spin_about_axis
 _model_drift_about_L = cm.drift_about_L
-
-
-@_jit(cache=True, inline="always")
-def _axis(y: FloatArray) -> tuple[float, float, float]:
-    """n = R(q) e3 of the (unit) quaternion y[6:10]."""
-    return _model_axis(y[6], y[7], y[8], y[9])
 
 
 @_jit(cache=True, inline="always")
@@ -171,10 +164,22 @@ def _fields_at(
     G: FloatArray,
 ) -> None:
     """Field and gradient of the loops at the coupling's nodes (N, 3) for state y (unit q)."""
-    nx, ny, nz = _axis(y)
+    nx, ny, nz = _model_axis(y[6], y[7], y[8], y[9])
     _model_points(nodes, y[0], y[1], y[2], nx, ny, nz, pts)
     for q in range(nodes.shape[0]):
         _field_gradient(loops, pts[q, 0], pts[q, 1], pts[q, 2], H[q], G[q])
+
+
+@_jit(cache=True, inline="always")
+def _is_point_dipole(nodes: FloatArray, weights: FloatArray) -> bool:
+    """Whether the coupling is the paper's point dipole: one node at the centre, weight 1."""
+    return (
+        nodes.shape[0] == 1
+        and nodes[0, 0] == 0.0
+        and nodes[0, 1] == 0.0
+        and nodes[0, 2] == 0.0
+        and weights[0] == 1.0
+    )
 
 
 @_jit(cache=True, inline="always")
@@ -194,14 +199,8 @@ def _force_torque(
     The point dipole (one node at the centre, weight 1: the default coupling) takes
     :func:`hovertop.model.dipole_force_torque`, the same numbers without the node arrays.
     """
-    nx, ny, nz = _axis(y)
-    if (
-        nodes.shape[0] == 1
-        and nodes[0, 0] == 0.0
-        and nodes[0, 1] == 0.0
-        and nodes[0, 2] == 0.0
-        and weights[0] == 1.0
-    ):
+    nx, ny, nz = _model_axis(y[6], y[7], y[8], y[9])
+    if _is_point_dipole(nodes, weights):
         h0 = H[0]
         g0 = G[0]
         _field_gradient(loops, y[0], y[1], y[2], h0, g0)
@@ -270,27 +269,17 @@ def _kick(params: FloatArray, y: FloatArray, ft: FloatArray, h: float) -> None:
         y[10 + j] += h * ft[3 + j]
 
 
-@_jit(cache=True, inline="always")
-def _spin_about_axis(params: FloatArray, y: FloatArray, h: float) -> None:
-    """Right factor of the free flow (:func:`hovertop.model.spin_about_axis`): the rotation
-    about the body axis by the axial rate times h (with the intrinsic s). L.n is conserved by
-    both flows (the kick's torque is normal to n; the drift turns n about a fixed L), so the
-    right factors of all the drifts of a step combine into this one, applied once per step by
-    :func:`_step`.
-    """
-    _model_spin_about_axis(params, y, h)
-
-
-@_jit(cache=True, inline="always")
-def _drift_about_L(params: FloatArray, y: FloatArray, h: float) -> None:
-    """The free flow without its right factor (:func:`hovertop.model.drift_about_L`)."""
-    _model_drift_about_L(params, y, h)
-
-
-@_jit(cache=True, inline="always")
-def _drift(params: FloatArray, y: FloatArray, h: float) -> None:
-    """Exact free flight for a time h (:func:`hovertop.model.free_flight`, with intrinsic s)."""
-    _model_free_flight(params, y, h)
+# The free flow's two factors (hovertop.model.spin_about_axis and drift_about_L), called as
+# they are compiled, without a wrapper: every inline="always" layer with array arguments costs
+# numba reference counting per call (a wrapper of 6 array arguments cost ~150 ns per stage,
+# measured), so the step calls the model's functions directly. L.n is conserved by both flows
+# (the kick's torque is normal to n; the drift turns n about a fixed L), so the right factors
+# (rotations about the body axis) of all the drifts of a step combine into one, applied once
+# per step by _step.
+_spin_about_axis = _model_spin_about_axis
+_drift_about_L = _model_drift_about_L
+#: The exact free flight for a time h (hovertop.model.free_flight, with the intrinsic s).
+_drift = cm.free_flight
 
 
 @_jit(cache=True)
@@ -308,6 +297,7 @@ def _step(
     G: FloatArray,
     ft: FloatArray,
     damped: bool,
+    point: bool,
 ) -> None:
     """One step: D(h/2) [B(b_0 h) A(a_0 h) B(b_1 h) ... A(a_(s-1) h) B(b_s h)] D(h/2).
 
@@ -319,15 +309,35 @@ def _step(
     with everything else in the composition and their angles share L.n (conserved by kicks and
     drifts; D acts outside the composition), so they are applied together, once
     (:func:`_spin_about_axis`). The quaternion is renormalised at the end of every step.
+
+    ``point`` (:func:`_is_point_dipole`, decided once per flight by the caller) takes the point
+    dipole's force without the node arrays: the same arithmetic as :func:`_force_torque`'s,
+    so the same trajectory to the bit, and about 1.5x faster per step (measured: numba
+    inlines every array argument of :func:`_force_torque` with its reference counting, and
+    the point dipole needs none of the node arrays).
     """
     if damped:
         _model_damping_flow(params, y, 0.5 * h)
     s = drift.shape[0]
     _spin_about_axis(params, y, h)  # the right factors of all s drifts (they sum to h)
-    for i in range(s):
-        _kick(params, y, ft, float(kick[i]) * h)
-        _drift_about_L(params, y, float(drift[i]) * h)
-        _force_torque(loops, params, nodes, weights, y, pts, H, G, ft)
+    if point:  # the point dipole: the field into H[0], G[0], viewed once per step
+        h0 = H[0]
+        g0 = G[0]
+        for i in range(s):
+            _kick(params, y, ft, float(kick[i]) * h)
+            _drift_about_L(params, y, float(drift[i]) * h)
+            _field_gradient(loops, y[0], y[1], y[2], h0, g0)
+            nx, ny, nz = _model_axis(y[6], y[7], y[8], y[9])
+            _model_dipole_force_torque(params, nx, ny, nz, h0, g0, ft)
+    else:  # _force_torque's general branch, its calls written out (one inlined layer less)
+        for i in range(s):
+            _kick(params, y, ft, float(kick[i]) * h)
+            _drift_about_L(params, y, float(drift[i]) * h)
+            nx, ny, nz = _model_axis(y[6], y[7], y[8], y[9])
+            _model_points(nodes, y[0], y[1], y[2], nx, ny, nz, pts)
+            for q in range(nodes.shape[0]):
+                _field_gradient(loops, pts[q, 0], pts[q, 1], pts[q, 2], H[q], G[q])
+            _model_force_torque(params, nodes, weights, nx, ny, nz, H, G, ft)
     _kick(params, y, ft, float(kick[s]) * h)
     qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
     for j in range(6, 10):
@@ -370,6 +380,7 @@ def _fly_kernel(
     G = np.empty((N, 3, 3))
     ft = np.empty(6)
     damped = _is_damped(params)
+    point = _is_point_dipole(nodes, weights)
     y = y0.copy()
     _force_torque(loops, params, nodes, weights, y, pts, H, G, ft)
     out_t[0] = 0.0
@@ -381,10 +392,10 @@ def _fly_kernel(
     step = 0
     while status == _COMPLETED and step < n_steps:
         if step + 1 < n_steps:
-            _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped)
+            _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped, point)
         else:
             hl = t_end - step * h
-            _step(loops, params, nodes, weights, y, hl, kick, drift, pts, H, G, ft, damped)
+            _step(loops, params, nodes, weights, y, hl, kick, drift, pts, H, G, ft, damped, point)
         step += 1
         status = _classify(limits, y)
         if step % stride == 0 or status != _COMPLETED or step == n_steps:
@@ -423,6 +434,7 @@ def _advance(
     G = np.empty((N, 3, 3))
     ft = np.empty(6)
     damped = _is_damped(params)
+    point = _is_point_dipole(nodes, weights)
     jz0 = _jz(params, y)
     de = 0.0
     djz = 0.0
@@ -430,7 +442,7 @@ def _advance(
     status = _classify(limits, y)
     step = 0
     while status == _COMPLETED and step < n_steps:
-        _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped)
+        _step(loops, params, nodes, weights, y, h, kick, drift, pts, H, G, ft, damped, point)
         step += 1
         status = _classify(limits, y)
         de = max(de, abs(_model_energy(params, weights, y, H) - e0))
@@ -598,6 +610,9 @@ SCHEMES: dict[str, SplittingScheme] = {
 #: smaller and its energy error about 300x smaller (measured; see benchmarks/README.md).
 DEFAULT_SCHEMES: dict[int, str] = {2: "strang", 4: "blanes-moan4", 6: "blanes-moan6"}
 
+#: The limits of a flight given none (FlightLimits is frozen: one instance serves every call).
+_DEFAULT_LIMITS = FlightLimits()
+
 #: Samples kept by :func:`fly` when ``sample_dt`` is not given (every step up to this many).
 DEFAULT_MAX_SAMPLES = 100_000
 
@@ -688,22 +703,42 @@ def default_step(system: System, y0: ArrayLike, order: int = 4) -> float:
 
 def _default_step(system: System, states: FloatArray, order: int) -> float:
     """The smallest default step over the states (k, 13)."""
-    top = system.top
-    H, G = compiled_field(system.source, states[:, 0:3])
-    L = np.linalg.norm(states[:, 10:13], axis=1)
-    h_norm = np.linalg.norm(H, axis=1)
-    g_norm = np.linalg.norm(G, axis=(1, 2))
-    precession = np.divide(top.moment * h_norm, L, out=np.zeros_like(L), where=L > 0)
-    rates = np.stack(
-        [
-            L / top.I1,  # nutation
-            np.sqrt(top.moment * h_norm / top.I1),  # libration of the axis (no spin)
-            precession,  # slow precession
-            np.sqrt(top.moment * g_norm / top.mass),  # oscillation of the centre
-            np.ones_like(L),  # gravity: the time unit sqrt(R/g)
-        ]
+    return float(
+        _STEP_FRACTION[order] / _fastest_rate(field_table(system.source), _params(system), states)
     )
-    return float(_STEP_FRACTION[order] / np.max(rates))
+
+
+@_jit(cache=True)
+def _fastest_rate(loops: FloatArray, params: FloatArray, states: FloatArray) -> float:
+    """The largest of :func:`default_step`'s rates over the states (k, 13), sqrt(g/R).
+
+    Compiled because :func:`fly` asks for it on every call: as numpy on a few 3-vectors it
+    cost a third of a short flight's fixed overhead (measured).
+    """
+    mass = params[0]
+    mu = params[1]
+    I1 = params[2]
+    H = np.empty(3)
+    G = np.empty((3, 3))
+    fastest = 1.0  # gravity: the time unit sqrt(R/g)
+    for k in range(states.shape[0]):
+        y = states[k]
+        _field_gradient(loops, y[0], y[1], y[2], H, G)
+        L = math.sqrt(y[10] * y[10] + y[11] * y[11] + y[12] * y[12])
+        h_norm = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+        g2 = 0.0
+        for i in range(3):
+            for j in range(3):
+                g2 += G[i, j] * G[i, j]
+        precession = mu * h_norm / L if L > 0.0 else 0.0
+        fastest = max(
+            fastest,
+            L / I1,  # nutation
+            math.sqrt(mu * h_norm / I1),  # libration of the axis (no spin)
+            precession,  # slow precession
+            math.sqrt(mu * math.sqrt(g2) / mass),  # oscillation of the centre
+        )
+    return fastest
 
 
 @dataclass(frozen=True, slots=True)
@@ -894,7 +929,7 @@ def _setup(
     t_end_ = require_positive("t_end", t_end, "sqrt(R/g)")
     chosen = _resolve_scheme(order, scheme)
     step = (
-        _default_step(system, states, chosen.order)
+        float(_STEP_FRACTION[chosen.order] / _fastest_rate(loops, params, states))
         if dt is None
         else require_positive("dt", dt, "sqrt(R/g)")
     )
@@ -1002,7 +1037,7 @@ def fly(
     state = _states("y0", y0)
     if state.shape[0] != 1:
         raise InvalidParameterError(f"y0 must have shape (13,); got shape {np.shape(y0)}.")
-    limits_ = FlightLimits() if limits is None else limits
+    limits_ = _DEFAULT_LIMITS if limits is None else limits
     loops, params, lim, chosen, t_total, step, kick, drift, nodes, weights = _setup(
         system, t_end, dt, order, scheme, limits_, state
     )
@@ -1102,7 +1137,7 @@ def fly_batch(
     small chunks, so flights that end early do not leave a thread idle.
     """
     states = _states("y0s", y0s)
-    limits_ = FlightLimits() if limits is None else limits
+    limits_ = _DEFAULT_LIMITS if limits is None else limits
     loops, params, lim, chosen, t_total, step, kick, drift, nodes, weights = _setup(
         system, t_end, dt, order, scheme, limits_, states
     )
