@@ -332,20 +332,30 @@ def _exit_at_once(job, out, loop):
         os._exit(3)  # a worker dies; in the main process the figure is drawn
     return paper._FIGURE_JOBS[job][1](out, loop)
 
+def _first_worker_dies(job, out, loop):
+    # the worker that draws the longest job ends without a word, after forking its helper,
+    # which outlives it and draws the other jobs
+    if os.getpid() != PARENT and job == paper._LONGEST_FIRST[0]:
+        os._exit(3)
+    return paper._FIGURE_JOBS[job][1](out, loop)
+
 paper.paper_rows = lambda loop: []
 if sys.argv[3] == "die":
-    paper._draw = _exit_at_once  # what the workers run (pickled by name from __main__)
+    paper._draw = _exit_at_once  # what the workers run (inherited with the fork)
+if sys.argv[3] == "first dies":
+    paper._draw = _first_worker_dies
 report = paper.reproduce(sys.argv[1], progress=print, workers=int(sys.argv[2]))
 print("FILES", *[p.name for p in report.files])
 """
 
 
-def _reproduce_in_a_fresh_process(out, workers: int, die: bool = False) -> tuple[list, list]:
+def _reproduce_in_a_fresh_process(out, workers: int, die: bool | str = False) -> tuple[list, list]:
     import subprocess
     import sys
 
+    how = die if isinstance(die, str) else ("die" if die else "-")
     done = subprocess.run(
-        [sys.executable, "-c", _REPRODUCE, str(out), str(workers), "die" if die else "-"],
+        [sys.executable, "-c", _REPRODUCE, str(out), str(workers), how],
         capture_output=True,
         text=True,
         timeout=300,
@@ -397,6 +407,23 @@ def test_a_worker_that_dies_loses_no_figure(tmp_path) -> None:
     if "fork" not in __import__("multiprocessing").get_all_start_methods():
         pytest.skip("no fork on this platform")
     said, names = _reproduce_in_a_fresh_process(tmp_path / "figs", 2, die=True)
+    assert names == FIGURE_FILES
+    assert all((tmp_path / "figs" / n).stat().st_size > 0 for n in names)
+    assert any("its worker process stopped; drawn here" in m for m in said), said
+
+
+def test_a_first_worker_that_dies_before_its_helper_loses_no_figure(tmp_path) -> None:
+    """The first worker (which forks the helpers once matplotlib is imported) ends without a
+    word while its helper still draws: the command neither waits for ever (the helper holds
+    the dead worker's end of the pipe until its own jobs are done, then ends) nor loses a
+    file (the main process draws them all)."""
+    if "fork" not in __import__("multiprocessing").get_all_start_methods():
+        pytest.skip("no fork on this platform")
+    from hovertop.forked import usable_cpus
+
+    if usable_cpus() < 2:
+        pytest.skip("one CPU: nothing is forked")
+    said, names = _reproduce_in_a_fresh_process(tmp_path / "figs", 2, die="first dies")
     assert names == FIGURE_FILES
     assert all((tmp_path / "figs" / n).stat().st_size > 0 for n in names)
     assert any("its worker process stopped; drawn here" in m for m in said), said

@@ -22,6 +22,7 @@ import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.connection import Connection
 from typing import Generic, TypeVar, cast
 
 from hovertop.executors import default_workers as usable_cpus  # the CPUs this process may use
@@ -51,9 +52,16 @@ class Background(Generic[T]):
     be here. The value must pickle (it comes back through a pipe); the function and its
     arguments need not (the worker inherits them with the fork).
 
-    Several calls at once: :meth:`together` (one pool, forked before its manager thread
-    starts; a second ``Background`` started while the first runs would find that thread and
-    run here).
+    One call is one forked :class:`multiprocessing.Process` that sends its value back through
+    a pipe and exits: no pool, no helper thread here, so a second ``Background`` may be
+    started while the first runs, and a worker may start its own (a worker has one thread).
+    A worker that dies before its own workers are done is noticed when they end, since they
+    hold copies of its end of the pipe; they do a fixed piece of work and end, so that is
+    bounded (a pool's idle worker would wait for more work for ever).
+
+    Several calls at once, fewer workers than calls: :meth:`together` (one pool, forked
+    before its manager thread starts; a ``Background`` started while the pool works finds
+    that thread and runs here).
 
     Attributes
     ----------
@@ -67,12 +75,34 @@ class Background(Generic[T]):
         self._function = function
         self._args = args
         self._future: Future[T] | None = None
+        self._process: multiprocessing.process.BaseProcess | None = None
+        self._reader: Connection | None = None
         self._done = False
         self._value: T | None = None
         self.fell_back = False
         self.forked = False
         if enabled:
-            _fork([self], workers=1)
+            self._start()
+
+    def _start(self) -> None:
+        """Fork one process for this call, if forking is safe here."""
+        if usable_cpus() < 2 or not fork_safe():
+            return
+        context = multiprocessing.get_context("fork")
+        reader, writer = context.Pipe(duplex=False)
+        key = next(_KEYS)
+        _CALLS[key] = (self._function, self._args)  # inherited with the fork, never pickled
+        try:
+            process = context.Process(target=_serve, args=(key, writer), daemon=False)
+            process.start()
+        except OSError:  # no process could be started (a limit): the call runs here
+            reader.close()
+            return
+        finally:
+            del _CALLS[key]
+            writer.close()  # the child's end: EOF here once every holder of it has ended
+        self._process, self._reader = process, reader
+        self.forked = True
 
     @classmethod
     def together(
@@ -94,7 +124,21 @@ class Background(Generic[T]):
         """The function's value, from the worker (waiting for it) or computed here (once)."""
         if self._done:
             return cast(T, self._value)
-        if self._future is None:
+        if self._reader is not None and self._process is not None:
+            try:
+                ok, payload = self._reader.recv()
+            except (EOFError, OSError):  # the worker ended without a value: compute it here
+                ok, payload = True, None
+                self.fell_back = True
+            finally:
+                self._reader.close()
+                self._reader = None
+                self._process.join()
+                self._process = None
+            if not ok:
+                raise cast(BaseException, payload)
+            value = self._function(*self._args) if self.fell_back else cast(T, payload)
+        elif self._future is None:
             value = self._function(*self._args)
         else:
             try:
@@ -138,6 +182,21 @@ _KEYS = itertools.count()
 
 
 def _call(key: int) -> object:
-    """A worker's entry point: the call it inherited under ``key``."""
+    """A pool worker's entry point: the call it inherited under ``key``."""
     function, args = _CALLS[key]
     return function(*args)
+
+
+def _serve(key: int, writer: Connection) -> None:
+    """A single call's worker: send ``(True, value)`` or ``(False, exception)`` and end."""
+    function, args = _CALLS[key]
+    try:
+        message: tuple[bool, object] = (True, function(*args))
+    except BaseException as exc:  # raised again by result(), in the caller
+        message = (False, exc)
+    try:
+        writer.send(message)
+    except Exception as exc:  # the value or the exception does not pickle: say which
+        writer.send((False, RuntimeError(f"the worker's result could not be sent back: {exc!r}")))
+    finally:
+        writer.close()

@@ -12,7 +12,7 @@ import csv
 import functools
 import math
 import multiprocessing
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -501,6 +501,31 @@ def _draw(job: int, out: Path, loop: CurrentLoop) -> list[Path]:
     return _FIGURE_JOBS[job][1](out, loop)
 
 
+def _draw_jobs(jobs: Sequence[int], out: Path, loop: CurrentLoop) -> dict[int, list[Path]]:
+    """Figure jobs one after the other: their files by job; a helper worker's entry point."""
+    return {job: _draw(job, out, loop) for job in jobs}
+
+
+def _draw_all(out: Path, loop: CurrentLoop, workers: int) -> dict[int, tuple[list[Path], bool]]:
+    """Every figure job in ``workers`` processes in all, this one and ``workers - 1`` helpers
+    forked from it once matplotlib is imported here: imported once, not once per worker
+    (0.6-0.9 s of CPU each, measured). The first worker's entry point.
+
+    This process draws the longest job; the helpers share the others, longest first. Returns
+    each job's files and whether its helper died, so that it was drawn here instead.
+    """
+    import hovertop.plots  # noqa: F401  (matplotlib, inherited by the helpers with the fork)
+
+    first, *rest = _LONGEST_FIRST
+    n_helpers = max(1, min(workers - 1, len(rest)))
+    helpers = [Background(_draw_jobs, rest[i::n_helpers], out, loop) for i in range(n_helpers)]
+    done = {first: (_draw(first, out, loop), False)}
+    for helper in helpers:
+        for job, files in helper.result().items():
+            done[job] = (files, helper.fell_back)
+    return done
+
+
 def reproduce(
     out_dir: str | Path | None = None,
     progress: Callable[[str], None] | None = None,
@@ -527,8 +552,10 @@ def reproduce(
     The figures are independent of the table and of each other, and drawing them (matplotlib)
     is about half of the work, so on two or more cores they are drawn in forked worker
     processes (:class:`concurrent.futures.ProcessPoolExecutor`) while the numbers are
-    computed. The workers are started before numba is imported, and matplotlib is imported
-    only by them. If a worker dies, the figures it had not written are drawn here.
+    computed. The first worker is forked before numba is imported; it imports matplotlib
+    (which this process never does) and then forks the others, which inherit it
+    (:func:`_draw_all`). If a worker dies, its figures are drawn here (all of them, if the
+    first one dies).
     """
     if workers is None:
         workers = default_workers()
@@ -560,14 +587,14 @@ def reproduce(
             else ""
         )
         say(f"drawing Figs. 2-5 in {workers} worker processes{capped} while computing the numbers")
-        drawing = Background.together(
-            [(_draw, (job, out, loop)) for job in _LONGEST_FIRST], workers=workers
-        )
+        drawing = Background(_draw_all, out, loop, workers)
         say("computing the paper's numbers (the tilted-base row takes a few seconds)")
         rows = paper_rows(loop)
-        for job, handle in zip(_LONGEST_FIRST, drawing, strict=True):
-            done[job] = handle.result()  # drawn here if its worker died
-            how = "its worker process stopped; drawn here" if handle.fell_back else "written"
+        drawn = drawing.result()  # drawn here if the first worker died
+        for job in _LONGEST_FIRST:
+            done[job], fell_back = drawn[job]
+            stopped = fell_back or drawing.fell_back
+            how = "its worker process stopped; drawn here" if stopped else "written"
             say(f"{_FIGURE_JOBS[job][0]}: {how}")
     else:
         say("computing the paper's numbers (the tilted-base row takes a few seconds)")
