@@ -2765,9 +2765,9 @@ def build_parser() -> argparse.ArgumentParser:
             "of hovertop.design; examples in examples/): the verdict first (hovers, marginal "
             "or does not hover), then the hover height, spin window (rpm, rad/s, rps), mass "
             "window and ballast (g), temperature margins (K) and rates, modes (Hz), and the "
-            "base tilt that closes the mass window. Takes 5 to 30 s; the tilt search "
-            "([analysis] tilt = true, the default) adds one to three minutes. Progress on "
-            "stderr."
+            "base tilt that closes the mass window. Takes about 3 s on two cores, the tilt "
+            "search ([analysis] tilt = true, the default) included; --out adds about 3 s "
+            "for the figures. Progress on stderr."
         ),
     )
     dz.add_argument("file", metavar="FILE.toml", help="the design file")
