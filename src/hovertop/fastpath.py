@@ -270,12 +270,13 @@ def _kick(params: FloatArray, y: FloatArray, ft: FloatArray, h: float) -> None:
 
 
 # The free flow's two factors (hovertop.model.spin_about_axis and drift_about_L), called as
-# they are compiled, without a wrapper: every inline="always" layer with array arguments costs
-# numba reference counting per call (a wrapper of 6 array arguments cost ~150 ns per stage,
-# measured), so the step calls the model's functions directly. L.n is conserved by both flows
-# (the kick's torque is normal to n; the drift turns n about a fixed L), so the right factors
-# (rotations about the body axis) of all the drifts of a step combine into one, applied once
-# per step by _step.
+# they are compiled, without a wrapper: an inline="always" layer with array arguments is not
+# free (a wrapper of 6 array arguments cost ~150 ns per stage, measured; the likely cause is
+# numba's reference counting of them: the step's code has 20 reference increments without
+# the wrappers, 30 with), so the step calls the model's functions directly. L.n is conserved
+# by both flows (the kick's torque is normal to n; the drift turns n about a fixed L), so the
+# right factors (rotations about the body axis) of all the drifts of a step combine into one,
+# applied once per step by _step.
 _spin_about_axis = _model_spin_about_axis
 _drift_about_L = _model_drift_about_L
 #: The exact free flight for a time h (hovertop.model.free_flight, with the intrinsic s).
@@ -312,9 +313,8 @@ def _step(
 
     ``point`` (:func:`_is_point_dipole`, decided once per flight by the caller) takes the point
     dipole's force without the node arrays: the same arithmetic as :func:`_force_torque`'s,
-    so the same trajectory to the bit, and about 1.5x faster per step (measured: numba
-    inlines every array argument of :func:`_force_torque` with its reference counting, and
-    the point dipole needs none of the node arrays).
+    so the same trajectory to the bit, and about 1.5x faster per step (measured, with the
+    wrappers gone: see the comment above; the point dipole needs none of the node arrays).
     """
     if damped:
         _model_damping_flow(params, y, 0.5 * h)
