@@ -268,6 +268,49 @@ def test_cli_design_json_and_figures(tmp_path, capsys):
         assert (tmp_path / "out" / name).stat().st_size > 0
 
 
+def test_design_figures_drawn_in_a_worker_are_those_drawn_here(tmp_path, another_thread):
+    """``design --out`` draws its two region figures in a forked worker (a fresh Python, which
+    forks) while it draws the others: the same files in the same order, the JSON to the
+    byte and the figures to the pixel, as this process writes them with a thread alive (no
+    fork). Exact: the same computation in another process."""
+    import multiprocessing
+    import subprocess
+    import sys
+
+    import matplotlib.image as mpimg
+
+    from hovertop.forked import usable_cpus
+
+    if "fork" not in multiprocessing.get_all_start_methods() or usable_cpus() < 2:
+        pytest.skip("no fork, or one CPU: nothing is forked")
+    path = str(EXAMPLES / "levitron_simon.toml")
+    there, here = tmp_path / "there", tmp_path / "here"
+    done = subprocess.run(
+        [sys.executable, "-m", "hovertop", "design", path, "--json", "--out", str(there)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "(the region figures in a worker process)" in done.stderr, done.stderr
+    assert main(["design", path, "--json", "--out", str(here)]) == 0
+    names = json.loads(done.stdout)["files"]
+    assert names == [
+        "modes_rpm.png",
+        "stability_region_rpm_mm.png",
+        "mass_window_g.png",
+        "spin_down.png",
+        "design.json",
+    ]
+    assert sorted(p.name for p in here.iterdir()) == sorted(names)
+    for name in names:
+        if name.endswith(".png"):
+            assert np.array_equal(mpimg.imread(there / name), mpimg.imread(here / name)), name
+        else:
+            assert (there / name).read_bytes() == (here / name).read_bytes(), name
+
+
 def test_cli_design_errors_are_one_line(tmp_path, capsys):
     code = main(["design", str(tmp_path / "nope.toml")])
     err = capsys.readouterr().err

@@ -1808,7 +1808,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
     report = analyse(design, progress)
     doc = report.as_json()
     if args.out:
-        doc["files"] = _write_design(args.out, report)
+        doc["files"] = _write_design(args.out, report, progress)
     if args.json:
         print(json.dumps(_json_safe(doc), indent=2))
         return 0
@@ -2300,37 +2300,57 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
-def _write_design(out_dir: str, report: Any) -> list[str]:
-    """Figures of a design in SI units and its JSON summary."""
+def _write_design(
+    out_dir: str, report: Any, progress: Callable[[str], None] | None = None
+) -> list[str]:
+    """Figures of a design in SI units and its JSON summary.
+
+    The two region figures are drawn in a forked worker (:class:`hovertop.forked.Background`,
+    after matplotlib is imported here, so that it inherits it) while this process draws the
+    others: the same files, about a second sooner on two cores (measured: four figures of
+    0.4-0.65 s of CPU each).
+    """
     from hovertop import plots
     from hovertop.design import mode_curves_si, region_si
+    from hovertop.forked import Background
 
     out = _out_dir(out_dir)
-    files = []
-    curves = mode_curves_si(report)
-    if curves is not None:
-        plots.save(plots.plot_design_modes(curves), str(out / "modes_rpm.png"))
-        files.append("modes_rpm.png")
-    region = region_si(report)
     doc = report.as_json()
     mine = {
         "height_mm": doc["hover_height_m"] * 1e3,
         "mass_g": doc["top_mass_g"],
         "windows_rpm": doc["spin_window_rpm"],
     }
+    regions = Background(_write_design_regions, out, region_si(report), mine)
+    if progress is not None:
+        where = "the region figures in a worker process" if regions.forked else "in this process"
+        progress(f"drawing the figures into {out} ({where})")
+    files = []
+    curves = mode_curves_si(report)
+    if curves is not None:
+        plots.save(plots.plot_design_modes(curves), str(out / "modes_rpm.png"))
+        files.append("modes_rpm.png")
+    spin_down = []
+    if report.figures.get("spin_down") is not None:  # hover time (hovertop.air)
+        plots.save(plots.plot_spin_down(report.figures["spin_down"]), str(out / "spin_down.png"))
+        spin_down.append("spin_down.png")
+    files += regions.result() + spin_down
+    with (out / "design.json").open("w") as fh:
+        json.dump(_json_safe(report.as_json()), fh, indent=2)
+    files.append("design.json")
+    return files
+
+
+def _write_design_regions(out: Path, region: Any, mine: dict[str, Any]) -> list[str]:
+    """The stability region (rpm against mm) and the mass window (g) of a design."""
+    from hovertop import plots
+
     plots.save(plots.plot_design_region(region, top=mine), str(out / "stability_region_rpm_mm.png"))
     plots.save(
         plots.plot_design_region(region, against="mass", top=mine),
         str(out / "mass_window_g.png"),
     )
-    files += ["stability_region_rpm_mm.png", "mass_window_g.png"]
-    if report.figures.get("spin_down") is not None:  # hover time (hovertop.air)
-        plots.save(plots.plot_spin_down(report.figures["spin_down"]), str(out / "spin_down.png"))
-        files.append("spin_down.png")
-    with (out / "design.json").open("w") as fh:
-        json.dump(_json_safe(report.as_json()), fh, indent=2)
-    files.append("design.json")
-    return files
+    return ["stability_region_rpm_mm.png", "mass_window_g.png"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -2766,7 +2786,7 @@ def build_parser() -> argparse.ArgumentParser:
             "or does not hover), then the hover height, spin window (rpm, rad/s, rps), mass "
             "window and ballast (g), temperature margins (K) and rates, modes (Hz), and the "
             "base tilt that closes the mass window. Takes about 3 s on two cores, the tilt "
-            "search ([analysis] tilt = true, the default) included; --out adds about 3 s "
+            "search ([analysis] tilt = true, the default) included; --out adds about 2 s "
             "for the figures. Progress on stderr."
         ),
     )
