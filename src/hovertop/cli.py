@@ -2336,7 +2336,7 @@ def _write_design(
         spin_down.append("spin_down.png")
     files += regions.result() + spin_down
     with (out / "design.json").open("w") as fh:
-        json.dump(_json_safe(report.as_json()), fh, indent=2)
+        json.dump(_json_safe(doc), fh, indent=2)
     files.append("design.json")
     return files
 

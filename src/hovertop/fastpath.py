@@ -698,14 +698,12 @@ def default_step(system: System, y0: ArrayLike, order: int = 4) -> float:
     state = _states("y0", y0)
     if state.shape[0] != 1:
         raise InvalidParameterError(f"y0 must have shape (13,); got shape {np.shape(y0)}.")
-    return _default_step(system, state, order_)
+    return _default_step(field_table(system.source), _params(system), state, order_)
 
 
-def _default_step(system: System, states: FloatArray, order: int) -> float:
-    """The smallest default step over the states (k, 13)."""
-    return float(
-        _STEP_FRACTION[order] / _fastest_rate(field_table(system.source), _params(system), states)
-    )
+def _default_step(loops: FloatArray, params: FloatArray, states: FloatArray, order: int) -> float:
+    """The smallest default step over the states (k, 13), for a field table and params."""
+    return float(_STEP_FRACTION[order] / _fastest_rate(loops, params, states))
 
 
 @_jit(cache=True)
@@ -929,7 +927,7 @@ def _setup(
     t_end_ = require_positive("t_end", t_end, "sqrt(R/g)")
     chosen = _resolve_scheme(order, scheme)
     step = (
-        float(_STEP_FRACTION[chosen.order] / _fastest_rate(loops, params, states))
+        _default_step(loops, params, states, chosen.order)
         if dt is None
         else require_positive("dt", dt, "sqrt(R/g)")
     )

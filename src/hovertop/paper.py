@@ -551,11 +551,10 @@ def reproduce(
     -----
     The figures are independent of the table and of each other, and drawing them (matplotlib)
     is about half of the work, so on two or more cores they are drawn in forked worker
-    processes (:class:`concurrent.futures.ProcessPoolExecutor`) while the numbers are
-    computed. The first worker is forked before numba is imported; it imports matplotlib
-    (which this process never does) and then forks the others, which inherit it
-    (:func:`_draw_all`). If a worker dies, its figures are drawn here (all of them, if the
-    first one dies).
+    processes (:class:`hovertop.forked.Background`) while the numbers are computed. The
+    first worker is forked before numba is imported; it imports matplotlib (which this
+    process never does) and then forks the others, which inherit it (:func:`_draw_all`). If
+    a worker dies, its figures are drawn here (all of them, if the first one dies).
     """
     if workers is None:
         workers = default_workers()
